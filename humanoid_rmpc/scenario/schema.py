@@ -8,11 +8,15 @@ Units are part of the key names (``_s``, ``_m``, ``_kg``, ``_n``). See ``scenari
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 from humanoid_rmpc.errors import ScenarioError
 from humanoid_rmpc.scenario.fields import Table, check_multiple
+from humanoid_rmpc.scenario.overrides import Path as OverridePath
+from humanoid_rmpc.scenario.overrides import apply_overrides
 from humanoid_rmpc.scenario.walk import WalkParams, walk_phases
 
 SCHEMES = ("ol", "cl", "rcl")
@@ -351,15 +355,23 @@ def parse_scenario(data: dict, name: str = "scenario", source: Path | None = Non
     return scenario
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file; every problem is a one-line :class:`ScenarioError`."""
+def read_scenario_data(path: str | Path) -> dict:
+    """The parsed TOML of a scenario file, not yet validated."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ScenarioError("scenario", str(path), f"a readable file ({exc.strerror})") from None
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(path.name, "TOML", f"valid TOML ({exc})") from None
+
+
+def load_scenario(path: str | Path, overrides: Iterable[tuple[OverridePath, Any]] = ()) -> Scenario:
+    """Read and validate a scenario file, with ``overrides`` (see
+    :mod:`humanoid_rmpc.scenario.overrides`) applied first; every problem is a one-line
+    :class:`ScenarioError`."""
+    path = Path(path)
+    data = apply_overrides(read_scenario_data(path), overrides)
     return parse_scenario(data, name=path.stem, source=path)
