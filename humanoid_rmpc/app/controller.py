@@ -54,7 +54,8 @@ def build_setup(scenario: Scenario) -> ControllerSetup:
     margins = robust_margins(
         omega, scenario.timing.tau, W, N, scenario.uncertainty.model_error_in_tube
     )
-    plan = FootstepPlan(scenario.plan, robot.foot_length, robot.foot_width)
+    T = scenario.timing.mpc_period
+    plan = FootstepPlan(scenario.plan, robot.foot_length, robot.foot_width, T)
     tightened = []
     for i, polygon in enumerate(plan.polygons()):
         try:
@@ -75,7 +76,7 @@ def build_setup(scenario: Scenario) -> ControllerSetup:
             ) from None
     if any(o.margin_boundary is not None for o in scenario.plan.desired):
         plan = FootstepPlan(
-            resolve_desired(scenario.plan, plan, tightened), robot.foot_length, robot.foot_width
+            resolve_desired(scenario.plan, plan, tightened), robot.foot_length, robot.foot_width, T
         )
     push_limit = min(max_push(p, robot.mass, omega, scenario.timing.tau) for p in plan.polygons())
     return ControllerSetup(scenario, omega, margins, plan, tuple(tightened), push_limit)

@@ -20,10 +20,18 @@ Hard constraints, all with fixed sizes whatever the support:
 - joint position limits as acceleration bounds: q_min ≤ q + v h + ½ q̈ h² ≤ q_max over the
   horizon h (hinge joints: q[7:] and v[6:] share the joint order).
 
-Cost Σ wᵢ‖Tᵢ q̈ − tᵢ‖² + regularisation, with the tasks: horizontal CoM acceleration
-c̈ = ω²(c − p) for the commanded CoP p (so that the realised CoP is p on the LIPM), CoM height PD,
-angular momentum damping L̇ = −K_L L, base and torso upright with the feet's mean yaw, swing-foot
-pose tracking (feed-forward + PD), and a posture PD toward the stand configuration.
+External force. A force f̂ [N] (the plant's estimate of a push, world frame), applied like the
+pushes to the base body at the whole-body CoM, enters the unactuated rows of the dynamics as its
+generalised force on the free flyer (:meth:`RobotTerms.base_force`); it moves the CoM without a
+moment about it.
+
+Cost Σ wᵢ‖Tᵢ q̈ − tᵢ‖² + regularisation, with the tasks: horizontal CoM acceleration of the LIPM
+(7) with the commanded CoP p held and the push, c̈ = ω²(c − p) + f̂/m, averaged over the time h
+the torques will be held (:func:`lipm_mean_acceleration`), so that the CoM follows (7) and, with
+L̇ = 0 and c̈ᶻ = 0, the contact CoP is p: the model error n of (5) is what the QP's L̇ and c̈ᶻ
+leave; CoM height PD; angular momentum damping L̇ = −K_L L; base and torso upright with the
+feet's mean yaw; swing-foot pose tracking (feed-forward + PD); a posture PD toward the stand
+configuration.
 """
 
 from __future__ import annotations
@@ -65,19 +73,25 @@ class WbcConfig:
     # feed-forward is extrapolated this many ticks ahead from its last two values (zero-order
     # hold compensation; without it the sole lags its target by ~0.05 mm at touchdown).
     swing_feedforward_lead: float = 1.0  # [ticks]
-    # Landing: a swing target descending below landing_height is tracked landing_depth lower,
-    # so the sole meets the floor a few ms before the planned touchdown, slowly, whatever the
-    # residual tracking error (the plant then holds it there, see sim.humanoid_plant).
+    # A swing sole descending below landing_height is landing: the plant watches for its
+    # touchdown (the plan's target creeps onto the floor, see plan.swing) and holds it there.
     landing_height: float = 3e-3  # [m]
-    landing_depth: float = 4e-5  # [m]
     posture_kp: float = 40.0  # [1/s²]
     posture_kd: float = 12.0  # [1/s]
-    com_weight: float = 1e4  # on (m/s²)²
+    # The centroidal tasks dominate: they are what the LIPM, and so the margins, assume. In CoP
+    # terms an error of 1 mm is ω²·1 mm = 0.012 m/s² of c̈ or m g·1 mm = 0.57 N·m of L̇; these
+    # weights price it at 15 and 32. With c̈ at 1e4 and L̇ at 10 (and base and torso held upright
+    # at 100 and 10) the swing leg's angular momentum went uncompensated: the QP's own CoP was up
+    # to 10 mm off the command while walking (walk_forward); now it is within 0.5 mm, the base
+    # and torso yielding ~1° and the arms swinging to carry the momentum.
+    com_weight: float = 1e5  # on (m/s²)²
     com_height_weight: float = 1e4
-    angular_momentum_weight: float = 10.0  # on (N·m)²: 1 N·m of L̇ moves the CoP by 1.8 mm
-    base_weight: float = 1e2  # on (rad/s²)²
-    torso_weight: float = 1e1
-    swing_weight: float = 1e3  # on (m/s²)², (rad/s²)²
+    angular_momentum_weight: float = 100.0  # on (N·m)²: 1 N·m of L̇ moves the CoP by 1.8 mm
+    base_weight: float = 10.0  # on (rad/s²)²
+    torso_weight: float = 1.0
+    # swing foot: kept stiff against the centroidal tasks (with 1e3 its tracking error at
+    # touchdown grew to 0.02 mm and it met the floor at 10 mm/s)
+    swing_weight: float = 1e4  # on (m/s²)², (rad/s²)²
     posture_weight: float = 1e-2  # legs: low, or the posture fights the CoM task
     upper_body_posture_weight: float = 0.1  # arms, head, chest: L̇ ≈ 0 without flailing arms
     joint_limit_horizon: float = 0.1  # [s] a joint must be able to stop within its range by then
@@ -94,6 +108,18 @@ class WbcSolution(NamedTuple):
     wrenches: np.ndarray  # (2, 6) [f (N), τ (N·m)] per sole (left, right), sole frame
     joint_torques: np.ndarray  # (nv − 6,) τ [N·m], Pinocchio joint order
     iterations: int  # ProxSuite iterations
+
+
+def lipm_mean_acceleration(
+    com: float, com_velocity: float, cop: float, omega: float, hold: float
+) -> float:
+    """Mean CoM acceleration [m/s²] of the LIPM c̈ = ω²(c − p) over ``hold`` [s] with p held:
+    (ċ(h) − ċ(0)) / h = [ω sinh(ωh)(c − p) + (cosh(ωh) − 1) ċ] / h, → ω²(c − p) as h → 0.
+    Torques held over h then give the CoM the LIPM's velocity at the end of the hold."""
+    if hold <= 0.0:
+        return omega * omega * (com - cop)
+    wh = omega * hold
+    return (omega * np.sinh(wh) * (com - cop) + (np.cosh(wh) - 1.0) * com_velocity) / hold
 
 
 def contact_cone(friction: float, half_length: float, half_width: float) -> np.ndarray:
@@ -221,6 +247,8 @@ class WholeBodyController:
         self._regularisation = np.full(nv, cfg.acceleration_regularisation)
         self._regularisation[6:] += self.posture_weights
         self.com_acceleration_target = np.zeros(3)  # [m/s²] of the last build
+        self.external_force = np.zeros(3)  # [N] f̂ at the CoM, world frame, used by build
+        self._external_generalised = np.zeros(6)  # f̂ on the free flyer [N, N·m]
         # last tick's swing feed-forward (linear acceleration [m/s²], yaw acceleration [rad/s²])
         # per foot, None when the foot was not swinging
         self._last_swing_feedforward: list[tuple[np.ndarray, float] | None] = [None, None]
@@ -228,14 +256,25 @@ class WholeBodyController:
         self._in_contact = np.zeros(2, dtype=bool)
         self._structure: list[bool | None] = [None, None]  # contact state the rows are set for
 
+    @property
+    def in_contact(self) -> np.ndarray:
+        """(2,) bool: the soles (left, right) that the last build treated as contacts."""
+        return self._in_contact
+
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         """Evaluate the model at the measured state (Pinocchio q (nq,), v (nv,))."""
         self.terms.update(q, v)
 
     def build(
-        self, cop: np.ndarray, com_height: float, omega: float, contacts: ContactTargets
+        self,
+        cop: np.ndarray,
+        com_height: float,
+        omega: float,
+        contacts: ContactTargets,
+        hold: float = 0.0,
     ) -> None:
-        """Fill the QP for the commanded CoP ``cop`` (2,) [m], LIPM ``com_height`` [m], ω [1/s]."""
+        """Fill the QP for the commanded CoP ``cop`` (2,) [m], LIPM ``com_height`` [m], ω [1/s],
+        torques held for ``hold`` [s], with :attr:`external_force` at the CoM."""
         t, cfg, qp = self.terms, self.config, self.qp
         feet = (contacts.left, contacts.right)
         in_contact = self._in_contact
@@ -251,6 +290,11 @@ class WholeBodyController:
         np.copyto(self._torque_q, t.inertia[6:])
         np.subtract(self.torque_min, t.bias[6:], out=self._torque_l)
         np.subtract(self.torque_max, t.bias[6:], out=self._torque_u)
+        force = self.external_force
+        if force.any():  # M_u q̈ + h_u = Σ J_u,kᵀ λ_k + f̂ on the free flyer
+            external = self._external_generalised
+            t.base_force(force, t.com, external)
+            self._base_b += external
         for k, side in enumerate(SIDES):
             foot, frame, blocks = feet[k], t.frames[side], self._feet[k]
             J = frame.jacobian
@@ -276,9 +320,11 @@ class WholeBodyController:
         np.multiply(t.centroidal_map[:3], 1.0 / t.mass, out=T[0:3])
         acc = self.com_acceleration_target
         com, com_velocity = t.com, t.com_velocity
-        w2 = omega * omega
-        acc[0] = w2 * (com[0] - cop[0])
-        acc[1] = w2 * (com[1] - cop[1])
+        for axis in (0, 1):
+            acc[axis] = lipm_mean_acceleration(
+                com[axis], com_velocity[axis], cop[axis], omega, hold
+            )
+            acc[axis] += force[axis] / t.mass
         acc[2] = cfg.com_height_kp * (com_height + ground - com[2])
         acc[2] -= cfg.com_height_kd * com_velocity[2]
         np.multiply(t.centroidal_drift[:3], -1.0 / t.mass, out=y[0:3])
@@ -357,8 +403,6 @@ class WholeBodyController:
             acceleration = acceleration + lead * (acceleration - last[0])
             yaw_acceleration = yaw_acceleration + lead * (yaw_acceleration - last[1])
         position = foot.position
-        if foot.velocity[2] < 0.0 and position[2] < cfg.landing_height:
-            position = position - [0.0, 0.0, cfg.landing_depth]
         np.copyto(blocks.task, J)
         y = blocks.target
         y[:3] = (
@@ -390,8 +434,13 @@ class WholeBodyController:
         return WbcSolution(qdd, wrenches, tau.copy(), self.qp.iterations)
 
     def compute(
-        self, cop: np.ndarray, com_height: float, omega: float, contacts: ContactTargets
+        self,
+        cop: np.ndarray,
+        com_height: float,
+        omega: float,
+        contacts: ContactTargets,
+        hold: float = 0.0,
     ) -> WbcSolution:
         """:meth:`build` then :meth:`solve` (the state must have been set by :meth:`update`)."""
-        self.build(cop, com_height, omega, contacts)
+        self.build(cop, com_height, omega, contacts, hold)
         return self.solve()

@@ -151,6 +151,17 @@ class RobotTerms:
             orientation.angular_velocity = frame_velocity(model, data, fid, WORLD_ALIGNED).angular
             orientation.drift = frame_acceleration(model, data, fid, WORLD_ALIGNED).angular
 
+    def base_force(self, force: np.ndarray, point: np.ndarray, out: np.ndarray) -> None:
+        """Generalised force (6,) on the free flyer of a world ``force`` [N] applied to the base
+        body at the world ``point`` [m] (the joints get none): [Rᵀf, r × Rᵀf] with r = Rᵀ(point −
+        base origin), Pinocchio's LOCAL convention."""
+        placement = self.data.oMi[1]
+        R = placement.rotation
+        local_force = R.T @ force
+        arm = R.T @ (point - placement.translation)
+        out[:3] = local_force
+        out[3:] = np.cross(arm, local_force)
+
     def swing_terms(self, side: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """World-aligned (J (6, nv), velocity (6,), classical drift (6,)) of a sole (linear 1st)."""
         model, data = self.model, self.data

@@ -13,13 +13,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from humanoid_rmpc.plan.contacts import ContactTargets, FootTarget, standing_foot
+from humanoid_rmpc.plan.swing import lifted_target, swing_target
 from humanoid_rmpc.scenario.schema import PlanParams
 from humanoid_rmpc.theory.sets import Polytope
 
 OTHER = {"left": "right", "right": "left"}
-LIFT_TIME = 0.5  # [s] time to lift a foot that has no landing pose (standing on one foot)
-LIFT_SHARE = 0.3  # [-] share of a step spent lifting (and lowering) the swing foot
-SWING_MOVE = (0.15, 0.85)  # [-] share of a step over which the swing foot moves horizontally
 
 
 @dataclass(frozen=True)
@@ -49,40 +47,15 @@ def sole_polygon(pose: FootPose, length: float, width: float) -> Polytope:
     return Polytope.rectangle(pose.xy, (length / 2.0, width / 2.0), yaw=pose.yaw)
 
 
-def _min_jerk(s: float) -> tuple[float, float, float]:
-    """Position, first and second derivative in s of the minimum-jerk blend 10s³ − 15s⁴ + 6s⁵."""
-    return (
-        10 * s**3 - 15 * s**4 + 6 * s**5,
-        30 * s**2 - 60 * s**3 + 30 * s**4,
-        60 * s - 180 * s**2 + 120 * s**3,
-    )
-
-
-def _stretched(profile, s: float, start: float, end: float) -> tuple[float, float, float]:
-    """``profile`` (0 → 1 on [0, 1]) run over [start, end] of the phase instead, with its
-    derivatives in s."""
-    span = end - start
-    u = float(np.clip((s - start) / span, 0.0, 1.0))
-    if u <= 0.0 or u >= 1.0:
-        return (0.0 if u <= 0.0 else 1.0), 0.0, 0.0
-    p, dp, ddp = profile(u)
-    return p, dp / span, ddp / span**2
-
-
-def _lift_profile(s: float) -> tuple[float, float, float]:
-    """Swing height (fraction of swing_height) over the phase: up during the first LIFT_SHARE,
-    held, down during the last LIFT_SHARE (minimum-jerk ramps), so the foot moves sideways
-    only once it is clear of the ground (see SWING_MOVE)."""
-    if s <= 0.5:
-        return _stretched(_min_jerk, s, 0.0, LIFT_SHARE)
-    p, dp, ddp = _stretched(_min_jerk, 1.0 - s, 0.0, LIFT_SHARE)
-    return p, -dp, ddp
-
-
 class FootstepPlan:
     """The contact schedule of a scenario's ``[plan]``, queried by time."""
 
-    def __init__(self, params: PlanParams, foot_length: float, foot_width: float) -> None:
+    def __init__(
+        self, params: PlanParams, foot_length: float, foot_width: float, period: float = 0.1
+    ) -> None:
+        """``period`` [s] is the MPC period T, the step of the CoP transfer (``cop_transfer``)."""
+        self.period = period
+        self.cop_transfer = params.cop_transfer  # [s]
         self.foot_length = foot_length  # [m]
         self.foot_width = foot_width  # [m]
         self.swing_height = params.swing_height  # [m]
@@ -113,6 +86,7 @@ class FootstepPlan:
         self.desired = params.desired
         self._ends = np.array([p.end for p in self.phases])
         self._centres = np.array([p.centre for p in self.phases])
+        self._transfers = self._transfer_ends()
 
     def _sole(self, pose: FootPose) -> Polytope:
         return sole_polygon(pose, self.foot_length, self.foot_width)
@@ -129,12 +103,42 @@ class FootstepPlan:
     def desired_cops(self, times: np.ndarray) -> np.ndarray:
         """:meth:`desired_cop` of many times at once, (n, 2) [m]."""
         times = np.asarray(times, dtype=float)
-        out = self._centres[self.phase_indices(times)]
+        index = self.phase_indices(times)
+        out = self._centres[index]
+        if self.cop_transfer > 0.0:
+            self._transfer(times, index, out)
         for o in self.desired:
             if o.cop is None:
                 raise ValueError("margin_boundary overrides must be resolved (resolve_desired)")
             out[times + 1e-9 >= o.start] = o.cop
         return out
+
+    def _transfer_ends(self) -> np.ndarray:
+        """Per phase, (from, to) of the CoP transfer (2, 2) [m]: the stance sole centres before
+        and after a double support (the support's midpoint where there is none); single support
+        phases transfer nothing (from = to = their centre)."""
+        ends = np.repeat(self._centres[:, None, :], 2, axis=1)
+        for i, phase in enumerate(self.phases):
+            if phase.support != "both":
+                continue
+            if i > 0 and self.phases[i - 1].support != "both":
+                ends[i, 0] = self._centres[i - 1]
+            if i + 1 < len(self.phases) and self.phases[i + 1].support != "both":
+                ends[i, 1] = self._centres[i + 1]
+        return ends
+
+    def _transfer(self, times: np.ndarray, index: np.ndarray, out: np.ndarray) -> None:
+        """p_d during the CoP transfer (``PlanParams.cop_transfer``), written into ``out``."""
+        starts = np.array([self.phases[i].start for i in index])
+        ends = np.array([self.phases[i].end for i in index])
+        window = np.minimum(self.cop_transfer, ends - starts)
+        steps = np.maximum(np.round(window / self.period), 1.0)
+        # the last phase lasts forever: its transfer (to the final midpoint) comes first
+        window_start = np.where(np.isinf(ends), starts, ends - window)
+        done = np.floor((times - window_start) / self.period + 1e-9) + 1.0
+        share = np.clip(done / steps, 0.0, 1.0)[:, None]
+        ends_of = self._transfers[index]
+        out[:] = ends_of[:, 0] + share * (ends_of[:, 1] - ends_of[:, 0])
 
     def phase(self, t: float) -> PlannedPhase:
         return self.phases[self.phase_index(t)]
@@ -184,41 +188,10 @@ class FootstepPlan:
         return float(np.clip(weight, 0.0, 1.0))
 
     def _swing(self, i: int, lift: FootPose, t: float) -> FootTarget:
-        """The swing foot: lifted, moved to its landing pose along a minimum-jerk path and
-        lowered (``_lift_profile``, ``SWING_MOVE``), or, with no landing pose, lifted to
-        swing_height over LIFT_TIME and held there."""
+        """The swing foot of phase i at time t [s] (:mod:`humanoid_rmpc.plan.swing`)."""
         phase = self.phases[i]
+        lift_pose = (lift.x, lift.y, lift.yaw)
         if phase.land is None:
-            s = float(np.clip((t - phase.start) / LIFT_TIME, 0.0, 1.0))
-            b, db, ddb = _min_jerk(s)
-            h = self.swing_height
-            return FootTarget(
-                position=np.array([lift.x, lift.y, h * b]),
-                velocity=np.array([0.0, 0.0, h * db / LIFT_TIME]),
-                acceleration=np.array([0.0, 0.0, h * ddb / LIFT_TIME**2]),
-                yaw=lift.yaw,
-                yaw_rate=0.0,
-                yaw_acceleration=0.0,
-                in_contact=False,
-                weight=0.0,
-            )
-        land = phase.land
-        duration = self._durations[i]
-        s = float(np.clip((t - phase.start) / duration, 0.0, 1.0))
-        b, db, ddb = _stretched(_min_jerk, s, SWING_MOVE[0], SWING_MOVE[1])
-        h, dh, ddh = _lift_profile(s)
-        delta = np.array([land.x - lift.x, land.y - lift.y])
-        dyaw = land.yaw - lift.yaw
-        position = np.array([*(lift.xy + b * delta), self.swing_height * h])
-        velocity = np.array([*(db * delta), self.swing_height * dh]) / duration
-        acceleration = np.array([*(ddb * delta), self.swing_height * ddh]) / duration**2
-        return FootTarget(
-            position=position,
-            velocity=velocity,
-            acceleration=acceleration,
-            yaw=lift.yaw + b * dyaw,
-            yaw_rate=db * dyaw / duration,
-            yaw_acceleration=ddb * dyaw / duration**2,
-            in_contact=False,
-            weight=0.0,
-        )
+            return lifted_target(lift_pose, t - phase.start, self.swing_height)
+        land = (phase.land.x, phase.land.y, phase.land.yaw)
+        return swing_target(lift_pose, land, self._durations[i], t - phase.start, self.swing_height)

@@ -96,6 +96,10 @@ class PlanParams:
     # 0 by default: a ramp caps a foot's share of the load regardless of the commanded CoP, so
     # the whole-body QP cannot realise a CoP the MPC placed in double support during the ramp.
     load_ramp: float = 0.0
+    # [s] CoP transfer: over the last cop_transfer of each double support, p_d moves from the
+    # previous stance sole's centre to the next one's in equal steps per MPC period (reaching it
+    # for the last period), instead of sitting at the midpoint and jumping at lift-off. 0: jump.
+    cop_transfer: float = 0.0
     phases: tuple[Phase, ...] = (Phase(duration=1.0, support="both"),)
     desired: tuple[DesiredOverride, ...] = ()
 
@@ -283,10 +287,13 @@ def _plan(t: Table, timing: Timing) -> PlanParams:
         right_foot=t.vector("right_foot", 3, d.right_foot, unit="m, m, rad"),
         swing_height=t.number("swing_height_m", d.swing_height, unit="m", nonnegative=True),
         load_ramp=t.number("load_ramp_s", d.load_ramp, unit="s", nonnegative=True),
+        cop_transfer=t.number("cop_transfer_s", d.cop_transfer, unit="s", nonnegative=True),
         phases=tuple(phases),
         desired=tuple(sorted(desired, key=lambda o: o.start)),
     )
     t.finish()
+    if out.cop_transfer > 0.0:
+        check_multiple(t.name("cop_transfer_s"), out.cop_transfer, timing.mpc_period, "T")
     return out
 
 

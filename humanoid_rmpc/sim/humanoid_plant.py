@@ -3,7 +3,16 @@
 One :meth:`HumanoidPlant.step` per tracking period τ: the whole-body QP of
 :mod:`humanoid_rmpc.control.wbc` turns the tick's CoP command into joint torques at the start of
 the tick (from the state measured at the end of the previous one); the torques are held for the
-τ / dt MuJoCo steps of the tick (dt = the model's timestep, 1 ms). The push f [N] is applied at the
+τ / dt MuJoCo steps of the tick (dt = the model's timestep, 1 ms).
+
+Inner loop. After every MuJoCo step a momentum observer
+(:class:`~humanoid_rmpc.robot.external_force.ExternalForceObserver`) estimates the external
+force; the QP takes the latest estimate f̂ into its dynamics and its CoM task (so the CoM follows
+the LIPM (7) with the push and the CoP stays where the tracking law puts it). When, inside a
+tick, the estimate moves by more than ``resolve_force_change`` or a landing sole touches the
+floor, the QP is solved again at once from the state of that MuJoCo step and its torques are held
+for the rest of the tick (the CoP command of the tick is kept): an event-driven 1 kHz update that
+costs one extra QP per push change or touchdown. The push f [N] is applied at the
 whole-body CoM on every MuJoCo step with ``mj_applyFT`` (a pure force through the CoM: no moment
 about it). After the last step the state is read back, converted to Pinocchio's conventions and
 evaluated once; the measurement and the next tick's QP both use that evaluation.
@@ -36,6 +45,7 @@ from humanoid_rmpc.control.wbc_tasks import RobotTerms, find_frame
 from humanoid_rmpc.errors import ScenarioError, SolverError
 from humanoid_rmpc.plan.contacts import SIDES, ContactTargets, standing_foot
 from humanoid_rmpc.robot.contact import ContactMeasurement, measured_cop
+from humanoid_rmpc.robot.external_force import ExternalForceObserver
 from humanoid_rmpc.robot.model import RobotModel
 from humanoid_rmpc.sim.plant import Measurement, TickCommand
 
@@ -52,6 +62,10 @@ class HumanoidPlantConfig:
     torso_frame: str | None = "torso"
     touchdown_force: float = 0.05  # [N] a landing sole carrying more is on the floor
     touchdown_weight: float = 0.003  # [-] its load share until its planned touchdown (~2 N)
+    # [N] a change of the external-force estimate inside a tick that triggers a new QP solve:
+    # 2 N is 2.8 mm of CoP-equivalent v = f/(mω²) on HRP-2, of which the held torques leave a
+    # tenth or so unrealised over the ≤ 4 ms left in the tick (measured: ~0.3 mm)
+    resolve_force_change: float = 2.0
     wbc: WbcConfig = field(default_factory=WbcConfig)
 
 
@@ -66,6 +80,7 @@ class PlantStats:
     max_qp_iterations: int = 0
     last_failure: str = ""
     held_touchdowns: int = 0  # ticks a landing sole was held on the floor before its touchdown
+    resolves: int = 0  # QPs solved again inside a tick (push change or touchdown)
 
 
 class HumanoidPlant:
@@ -113,6 +128,7 @@ class HumanoidPlant:
         self._base_qadr = 0  # the free joint's position comes first in qpos
         self._torques = np.zeros(robot.nu)  # [N·m] actuated-dof order
         self.contact: ContactMeasurement | None = None  # of the last MuJoCo step
+        self.observer = ExternalForceObserver(m)
         self._push = np.zeros(3)
         self._zero3 = np.zeros(3)
         self._fell = False
@@ -129,6 +145,7 @@ class HumanoidPlant:
             d.qvel[:] = qvel
         mujoco.mj_forward(m, d)
         self._fell = False
+        self.observer.reset()
         self.stats = PlantStats()
         self._torques[:] = 0.0
         self._measurement = self._read()
@@ -151,13 +168,23 @@ class HumanoidPlant:
     def step(self, command: TickCommand, push_force: np.ndarray) -> Measurement:
         """Solve the whole-body QP; hold its torques for τ, ``push_force`` (2,) [N] at the CoM."""
         m, d = self.model, self.data
-        self._apply_torques(command)
+        self._apply_torques(command, self.substeps * self.dt)
         self._push[:2] = push_force  # [N]
         pushed = bool(np.any(self._push[:2]))
-        for _ in range(self.substeps):
+        landing = self._landing(command.contacts)
+        for j in range(self.substeps):
             if pushed:
                 self.apply_push()
             mujoco.mj_step(m, d)
+            force = self.observer.update(d)
+            left = self.substeps - 1 - j
+            if not left:
+                break
+            changed = np.abs(force - self.wbc.external_force).max()
+            touched = landing and self._touched(command.contacts)
+            if changed > self.config.resolve_force_change or touched:
+                self._resolve(command, left * self.dt)
+                landing = landing and not touched
         if pushed:
             d.qfrc_applied[:] = 0.0
         self.stats.ticks += 1
@@ -177,6 +204,33 @@ class HumanoidPlant:
             self._root_body,
             d.qfrc_applied,
         )
+
+    def _landing(self, contacts: ContactTargets) -> bool:
+        """Whether a swing sole is coming down within ``landing_height`` of the floor."""
+        landing_height = self.wbc.config.landing_height
+        return any(
+            not foot.in_contact and foot.velocity[2] < 0.0 and foot.position[2] < landing_height
+            for foot in (contacts.left, contacts.right)
+        )
+
+    def _touched(self, contacts: ContactTargets) -> bool:
+        """Whether a landing sole not yet held has just met the floor (this MuJoCo step)."""
+        contact = measured_cop(self.model, self.data, self.robot)
+        for side in SIDES:
+            foot = contacts.foot(side)
+            if foot.in_contact or self.wbc.in_contact[SIDES.index(side)]:
+                continue
+            if contact.feet[side].force[2] > self.config.touchdown_force:
+                self.contact = contact
+                return True
+        return False
+
+    def _resolve(self, command: TickCommand, hold: float) -> None:
+        """Solve the QP again from the state of this MuJoCo step, torques held for ``hold``."""
+        d = self.data
+        self.wbc.update(self.robot.q_from_mj(d.qpos), self.robot.v_from_mj(d.qpos, d.qvel))
+        self._apply_torques(command, hold)
+        self.stats.resolves += 1
 
     def _held_touchdowns(self, contacts: ContactTargets) -> ContactTargets:
         """``contacts`` with each landing sole that the floor already carries made a contact of
@@ -199,11 +253,13 @@ class HumanoidPlant:
         self.stats.held_touchdowns += 1
         return ContactTargets(left=feet[0], right=feet[1])
 
-    def _apply_torques(self, command: TickCommand) -> None:
+    def _apply_torques(self, command: TickCommand, hold: float) -> None:
+        """Torques of the QP for ``command``, to be held for ``hold`` [s]."""
         retries = self.wbc.qp.retries
         contacts = self._held_touchdowns(command.contacts)
+        self.wbc.external_force[:] = self.observer.force
         try:
-            sol = self.wbc.compute(command.cop, command.com_height, command.omega, contacts)
+            sol = self.wbc.compute(command.cop, command.com_height, command.omega, contacts, hold)
         except SolverError as err:
             self.stats.failed_solves += 1
             self.stats.last_failure = str(err)

@@ -33,9 +33,9 @@ class RecordedHumanoidPlant(HumanoidPlant):
 
     _wbc_us = 0.0
 
-    def _apply_torques(self, command: TickCommand) -> None:
+    def _apply_torques(self, command: TickCommand, hold: float) -> None:
         start = time.perf_counter()
-        super()._apply_torques(command)
+        super()._apply_torques(command, hold)
         self._wbc_us = (time.perf_counter() - start) * 1e6
 
     def step(self, command: TickCommand, push_force: np.ndarray) -> Measurement:

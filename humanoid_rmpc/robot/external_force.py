@@ -1,0 +1,48 @@
+"""The external force on the robot other than the feet's contacts: a momentum observer.
+
+Newton for the whole robot, m c̈ = Σ f_contact + f_ext + m g, gives the external force as
+
+    f̂_ext = ṗ − Σ f_contact − m g,
+
+with ṗ the rate of the total linear momentum. A robot computes it from its foot force sensors and
+its floating-base estimate; here it is read from the MuJoCo step just taken: for a free root joint,
+whose translational dofs move every body, the translational rows of the equations of motion are
+exactly Newton's law of the whole robot, M q̈ + c = Σ Jᵀ f, so
+
+    f̂_ext = (M q̈ + qfrc_bias)[0:3] − qfrc_constraint[0:3] − qfrc_passive[0:3] − qfrc_actuator[0:3]
+
+(``qfrc_bias`` holds −m g; contacts and joint limits are in ``qfrc_constraint``). The estimate is
+that of the step just taken: one MuJoCo step (1 ms) late, noise-free. Only the force is observed:
+a push at the CoM has no moment about it.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+
+class ExternalForceObserver:
+    """f̂_ext [N] (world frame) after each ``mj_step``."""
+
+    def __init__(self, mj_model: mujoco.MjModel, root_dof: int = 0) -> None:
+        if int(mj_model.jnt_type[mj_model.dof_jntid[root_dof]]) != int(mujoco.mjtJoint.mjJNT_FREE):
+            raise ValueError("the momentum observer needs a free root joint")
+        self.model = mj_model
+        self._rows = slice(root_dof, root_dof + 3)
+        self._inertial = np.zeros(mj_model.nv)
+        self.force = np.zeros(3)  # [N] the last estimate
+
+    def update(self, mj_data: mujoco.MjData) -> np.ndarray:
+        """The external force during the step just taken [N] (a view, valid until the next call)."""
+        d, rows = mj_data, self._rows
+        mujoco.mj_mulM(self.model, d, self._inertial, d.qacc)
+        f = self.force
+        np.add(self._inertial[rows], d.qfrc_bias[rows], out=f)
+        f -= d.qfrc_constraint[rows]
+        f -= d.qfrc_passive[rows]
+        f -= d.qfrc_actuator[rows]
+        return f
+
+    def reset(self) -> None:
+        self.force.fill(0.0)
