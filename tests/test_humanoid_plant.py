@@ -15,6 +15,7 @@ import pytest
 
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.plan.contacts import ContactTargets, FootTarget, standing_foot
+from humanoid_rmpc.plan.swing import LANDING_CREEP, swing_target
 from humanoid_rmpc.robot.contact import sole_corners
 from humanoid_rmpc.robot.model import load_robot
 from humanoid_rmpc.sim.humanoid_plant import HumanoidPlant
@@ -285,24 +286,23 @@ def test_failed_qps_are_counted_and_logged_and_torques_held(robot, caplog, monke
 
 
 def test_a_landing_sole_is_held_on_the_floor_before_its_touchdown(robot):
-    """On the left foot, the right sole lifted 2 cm and set down again along a minimum-jerk path
-    that reaches the floor at rest at t_down: aimed slightly below its target, the sole meets the
-    floor a few ms early, and from then on the QP holds it there with a tiny load share (the
-    swing torques bounced it off); at t_down it becomes a full contact and the CoM moves back
-    between the feet. The measured CoP follows the command at every tick, touchdown included."""
+    """On the left foot, the right sole lifted 2 cm and set down again along the plan's swing
+    profile (:mod:`humanoid_rmpc.plan.swing`), whose target creeps onto the floor at
+    LANDING_SPEED: the sole meets the floor before t_down, the QP holds it there with a tiny
+    load share, and at t_down it becomes a full contact and the CoM moves back between the feet.
+    The measured CoP follows the command at every tick, touchdown included."""
     plant = HumanoidPlant(robot)
     feet = sole_positions(plant)
     centre = 0.5 * (feet["left"][:2] + feet["right"][:2])
     lift, t_unload, t_lift, t_down = 0.02, 1.8, 2.1, 3.3  # [m], [s], [s], [s]
+    pose = (feet["right"][0], feet["right"][1], 0.0)
 
     def contacts_at(t):
         if t < t_lift or t >= t_down - 1e-9:
             weight = float(np.clip(1.0 - (t - t_unload) / (t_lift - t_unload), 0.0, 1.0))
             right = standing_foot(feet["right"], weight=1.0 if t >= t_down - 1e-9 else weight)
         else:
-            up = t < t_down - 0.6
-            profile = min_jerk((t - t_lift) / 0.5 if up else (t_down - t) / 0.5)
-            right = lifted_foot(feet["right"], lift, profile, sign=1.0 if up else -1.0)
+            right = swing_target(pose, pose, t_down - t_lift, t - t_lift, lift)
         return ContactTargets(standing_foot(feet["left"]), right)
 
     def reference(t):
@@ -321,8 +321,8 @@ def test_a_landing_sole_is_held_on_the_floor_before_its_touchdown(robot):
     t, right, held, *gap = np.array(rows).T
     assert not meas.fell and plant.stats.failed_solves == 0
     approach = (t > t_down - 0.03) & (t < t_down - 1e-6)  # the last 30 ms of the descent
-    assert held[approach].any() and not held[t < t_down - 0.2].any()
-    assert right[approach][-1] > plant.config.touchdown_force  # on the floor at t_down
+    assert held[approach].any() and not held[t < t_down - LANDING_CREEP].any()
+    assert held[approach][-1]  # on the floor, held, when the planned touchdown comes
     assert right[(t > t_lift + 0.1) & (t < t_down - 0.05)].max() == 0.0  # no scuffing
     assert np.max(right[approach]) < 5.0  # [N] the touch itself and the hold: no slam
     assert np.max(np.abs(gap)) < NOISE_GAP

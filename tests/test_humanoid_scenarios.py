@@ -34,6 +34,7 @@ from humanoid_rmpc.app.model_error import measure
 from humanoid_rmpc.app.runner import run
 from humanoid_rmpc.app.summary import COP_TOLERANCE, exit_code, summarize
 from humanoid_rmpc.control.wbc import WbcConfig
+from humanoid_rmpc.plan.swing import LANDING_CREEP
 from humanoid_rmpc.scenario.schema import parse_scenario
 
 TOL = COP_TOLERANCE["humanoid"]  # [m]
@@ -155,9 +156,10 @@ def test_measured_model_error_is_inside_the_scenario_N(walking_runs, name):
 
 @pytest.mark.parametrize("name", ("walk_forward", "walk_turn", "humanoid_s3_walk"))
 def test_soles_land_where_planned_on_the_floor_and_never_scuff(walking_runs, name):
-    """Every landing sole is on the floor (held by the QP) when its planned touchdown comes, is
-    placed within 0.2 mm and 0.1° of its planned pose, and carries nothing while it swings
-    above its landing approach."""
+    """Every landing sole meets the floor during its creep (plan.swing), before its planned
+    touchdown, and is held there by the QP until then without a slam; it is placed within 0.2 mm
+    and 0.1° of its planned pose, and carries nothing while it swings above its landing
+    approach."""
     result, _ = walking_runs[name]
     log, plan = result.log, result.setup.plan
     robot_model = mujoco.MjModel.from_xml_path(str(ROOT / "models/hrp2_like/scene.xml"))
@@ -172,7 +174,13 @@ def test_soles_land_where_planned_on_the_floor_and_never_scuff(walking_runs, nam
         side = "left" if swing.support == "right" else "right"
         k = ("left", "right").index(side)
         first, last = round(swing.start / TAU), round(phase.start / TAU) - 1
-        assert force[last, k] > 1.0  # [N] on the floor at the end of the last swing tick
+        creep = round((phase.start - LANDING_CREEP) / TAU)
+        touched = np.flatnonzero(force[first + 1 : last + 1, k] > 0.05) + first + 1  # [N]
+        assert touched.size and creep <= touched[0] < last  # met the floor in the creep, early
+        held = log["held_touchdowns"]
+        assert held[last] > held[touched[0] - 1]  # held by the QP before the touchdown
+        # [N] a touch, not a slam: under 3.5 % of the weight (met at 10 mm/s, the sole took 25-75 N)
+        assert force[touched[0] : last + 1, k].max() < 20.0
         for j in range(first + 1, last):
             target = plan.contact_targets(log["time"][j]).foot(side)
             if target.position[2] > landing_height or target.velocity[2] > 0.0:

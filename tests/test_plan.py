@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from humanoid_rmpc.plan.footsteps import FootstepPlan
+from humanoid_rmpc.plan.swing import LANDING_CLEARANCE, LANDING_CREEP, LANDING_SPEED, SWING_MOVE
 from humanoid_rmpc.scenario.schema import parse_scenario
 from humanoid_rmpc.sim.disturbance import DisturbanceSchedule
 from humanoid_rmpc.theory.margins import uncertainty_box
@@ -55,12 +56,24 @@ def test_swing_trajectory_derivatives_match_finite_differences(walk):
         )
     lift, land = plan.contact_targets(5.0).left, plan.contact_targets(5.7999).left
     np.testing.assert_allclose(lift.position, [0.0, 0.35, 0.0], atol=1e-9)
-    np.testing.assert_allclose(land.position, [0.0, 0.6, 0.0], atol=1e-6)
+    depth = LANDING_SPEED * LANDING_CREEP - LANDING_CLEARANCE  # [m] below the floor at touchdown
+    np.testing.assert_allclose(land.position, [0.0, 0.6, -depth], atol=1e-6)
+    # The last LANDING_CREEP: straight down at LANDING_SPEED, through z = 0 after
+    # LANDING_CLEARANCE / LANDING_SPEED, so the sole meets the floor slowly and a little early.
+    for t in np.linspace(5.8 - LANDING_CREEP, 5.7999, 7):
+        target = plan.contact_targets(t).left
+        np.testing.assert_allclose(target.velocity, [0.0, 0.0, -LANDING_SPEED], atol=1e-12)
+        np.testing.assert_allclose(target.acceleration, 0.0, atol=1e-9)
+    touch = 5.8 - LANDING_CREEP + LANDING_CLEARANCE / LANDING_SPEED
+    assert plan.contact_targets(touch).left.position[2] == pytest.approx(0.0, abs=1e-12)
+    assert 0.0 < 5.8 - touch < LANDING_CREEP
     assert plan.contact_targets(5.4).left.position[2] == pytest.approx(0.05)  # swing height
-    # The foot moves sideways only once lifted: none at 10 % of the step, all done at 90 %.
+    # The foot moves sideways only once lifted (none at 10 % of the step) and is done before the
+    # creep: at 85 % it is at its landing x, y, still above the floor and coming down.
     np.testing.assert_allclose(plan.contact_targets(5.08).left.position[:2], [0.0, 0.35])
-    np.testing.assert_allclose(plan.contact_targets(5.72).left.position[:2], [0.0, 0.6])
-    assert plan.contact_targets(5.72).left.position[2] > 0.01
+    end = plan.contact_targets(5.0 + 0.8 * SWING_MOVE[1]).left
+    np.testing.assert_allclose(end.position[:2], [0.0, 0.6])
+    assert end.position[2] > LANDING_CLEARANCE and 5.0 + 0.8 * SWING_MOVE[1] < 5.8 - LANDING_CREEP
 
 
 def test_force_transfer_ramps_in_double_support(scenario_data):

@@ -87,6 +87,7 @@ class WbcConfig:
     com_weight: float = 1e5  # on (m/s²)²
     com_height_weight: float = 1e4
     angular_momentum_weight: float = 100.0  # on (N·m)²: 1 N·m of L̇ moves the CoP by 1.8 mm
+    yaw_momentum_weight: float = 1.0  # on (N·m)²: L̇_z does not move the CoP
     base_weight: float = 10.0  # on (rad/s²)²
     torso_weight: float = 1.0
     # swing foot: kept stiff against the centroidal tasks (with 1e3 its tracking error at
@@ -95,6 +96,10 @@ class WbcConfig:
     posture_weight: float = 1e-2  # legs: low, or the posture fights the CoM task
     upper_body_posture_weight: float = 0.1  # arms, head, chest: L̇ ≈ 0 without flailing arms
     joint_limit_horizon: float = 0.1  # [s] a joint must be able to stop within its range by then
+    # [rad] the QP's joint range is the model's shrunk by this at each end: reaching the model's
+    # limit engages MuJoCo's limit constraint, whose impulse the QP does not know (walk_turn:
+    # a shoulder at its limit put 17 N and 6 mm of CoP error into one tick)
+    joint_limit_margin: float = 0.03
     acceleration_regularisation: float = 1e-4
     force_regularisation: float = 1e-6  # on N²
     moment_regularisation: float = 1e-4  # on (N·m)², keeps each sole's CoP central
@@ -200,8 +205,9 @@ class WholeBodyController:
         self._limit_l, self._limit_u = qp.l[limit_rows], qp.u[limit_rows]
         if joint_limits is None:
             joint_limits = (np.full(self.na, -np.inf), np.full(self.na, np.inf))
-        self.joint_min = np.asarray(joint_limits[0], dtype=float).copy()  # [rad]
-        self.joint_max = np.asarray(joint_limits[1], dtype=float).copy()  # [rad]
+        margin = cfg.joint_limit_margin
+        self.joint_min = np.asarray(joint_limits[0], dtype=float) + margin  # [rad]
+        self.joint_max = np.asarray(joint_limits[1], dtype=float) - margin  # [rad]
         self._limited = np.isfinite(self.joint_min) & np.isfinite(self.joint_max)
         self._limit_work = np.zeros(self.na)
         self._task = np.zeros((TASK_ROWS, nv))
@@ -232,7 +238,8 @@ class WholeBodyController:
         self._sqrt_w = np.sqrt(
             [cfg.com_weight] * 2
             + [cfg.com_height_weight]
-            + [cfg.angular_momentum_weight] * 3
+            + [cfg.angular_momentum_weight] * 2
+            + [cfg.yaw_momentum_weight]
             + [cfg.base_weight] * 3
             + [cfg.torso_weight] * 3
             + [cfg.swing_weight] * 12
@@ -308,7 +315,7 @@ class WholeBodyController:
                 np.multiply(frame.velocity, -cfg.contact_kd, out=rows_b)
                 rows_b -= frame.drift
                 f_max = max(foot.weight, 0.0) * self.weight * (1.0 + cfg.ramp_margin)
-                f_min = min(cfg.min_normal_force * foot.weight, f_max)
+                f_min = min(max(cfg.min_normal_force * foot.weight, foot.min_force), f_max)
                 blocks.cone_l[0] = f_min / WRENCH_SCALE
                 blocks.cone_u[0] = f_max / WRENCH_SCALE
                 self._last_swing_feedforward[k] = None

@@ -24,6 +24,7 @@ class FootTarget:
     yaw_acceleration: float  # [rad/s^2]
     in_contact: bool  # the foot is a support foot (a contact in the whole-body QP)
     weight: float  # [-] in [0, 1]: share of the vertical load this foot may carry (force ramps)
+    min_force: float = 0.0  # [N] a contact must carry at least this (a sole held on the floor)
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,9 @@ class ContactTargets:
         return tuple(s for s in SIDES if self.foot(s).in_contact)
 
 
-def standing_foot(position: np.ndarray, yaw: float = 0.0, weight: float = 1.0) -> FootTarget:
+def standing_foot(
+    position: np.ndarray, yaw: float = 0.0, weight: float = 1.0, min_force: float = 0.0
+) -> FootTarget:
     """A stance foot at rest at ``position`` [m] with heading ``yaw`` [rad]."""
     zero = np.zeros(3)
     return FootTarget(
@@ -53,4 +56,5 @@ def standing_foot(position: np.ndarray, yaw: float = 0.0, weight: float = 1.0) -
         yaw_acceleration=0.0,
         in_contact=True,
         weight=float(weight),
+        min_force=float(min_force),
     )

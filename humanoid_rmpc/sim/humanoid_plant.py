@@ -62,6 +62,7 @@ class HumanoidPlantConfig:
     torso_frame: str | None = "torso"
     touchdown_force: float = 0.05  # [N] a landing sole carrying more is on the floor
     touchdown_weight: float = 0.003  # [-] its load share until its planned touchdown (~2 N)
+    touchdown_min_force: float = 1.0  # [N] ... and the least it carries: pressed, not floating
     # [N] a change of the external-force estimate inside a tick that triggers a new QP solve:
     # 2 N is 2.8 mm of CoP-equivalent v = f/(mω²) on HRP-2, of which the held torques leave a
     # tenth or so unrealised over the ≤ 4 ms left in the tick (measured: ~0.3 mm)
@@ -246,7 +247,9 @@ class HumanoidPlant:
                 continue
             if measured.feet[side].force[2] > self.config.touchdown_force:
                 sole = self.terms.frames[side].position
-                feet[k] = standing_foot(sole, foot.yaw, self.config.touchdown_weight)
+                feet[k] = standing_foot(
+                    sole, foot.yaw, self.config.touchdown_weight, self.config.touchdown_min_force
+                )
                 held = True
         if not held:
             return contacts

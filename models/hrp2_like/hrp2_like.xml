@@ -21,7 +21,7 @@
         <!-- the four sole corners, the only geoms meant to touch the floor while walking;
              priority 1 makes their friction, solref and solimp those of the sole-floor pair -->
         <geom type="sphere" size="0.005" contype="1" conaffinity="0" condim="3"
-              priority="1" friction="1 0.005 0.0001" solref="0.004 1" solimp="0.95 0.99 0.001"
+              priority="1" friction="1 0.005 0.0001" solref="0.002 1" solimp="0.95 0.99 0.001"
               group="3" density="0" rgba="0.9 0.2 0.2 1"/>
       </default>
     </default>
