@@ -1,4 +1,5 @@
-"""The OL/CL/RCL MPC QPs: KKT optimality, constraints (19), (29), (30), backends, relaxation."""
+"""The OL/CL/RCL MPC QPs: KKT optimality, constraints (19), (29), (30), backends, relaxation, and
+the capture-point formulation against the condensed one it replaced."""
 
 from __future__ import annotations
 
@@ -7,14 +8,17 @@ import pytest
 
 from humanoid_rmpc.app.controller import build_mpc, build_setup, horizon_desired, horizon_polygons
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
-from humanoid_rmpc.control.qp import kkt_residuals, make_backend
+from humanoid_rmpc.control.qp import distance_bound, kkt_residuals, make_backend
+from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.scenario.schema import parse_scenario
 from humanoid_rmpc.theory.lipm import lipm_matrices
+from tests.condensed_mpc import condensed_qp, condensed_solution
 
 
-def _setup(scenario_data, name="paper_s3_walk", **mpc):
+def _setup(scenario_data, name="paper_s3_walk", timing=None, **mpc):
     data = scenario_data(name)
     data["mpc"].update(mpc)
+    data["timing"].update(timing or {})
     return build_setup(parse_scenario(data))
 
 
@@ -48,7 +52,8 @@ def test_solution_is_kkt_optimal_and_satisfies_19_29_30(scenario_data, scheme, t
     problem = mpc.build(data)
     result = mpc._backend.solve(*problem)
     res = kkt_residuals(*problem, result)
-    assert res["stationarity"] < 1e-6 and res["primal"] < 1e-6 and res["complementarity"] < 1e-6
+    assert max(res.values()) < 1e-9, res
+    assert distance_bound(*problem, result) < 1e-7  # |u − u*|, whitened
     sol = mpc.solve(data)
     assert not sol.relaxed
     for j, polygon in enumerate(data.polygons):  # (19)
@@ -71,20 +76,54 @@ def test_solution_is_kkt_optimal_and_satisfies_19_29_30(scenario_data, scheme, t
 
 
 @pytest.mark.parametrize("scheme", ["ol", "cl", "rcl"])
-def test_daqp_and_proxsuite_agree(scenario_data, scheme):
+@pytest.mark.parametrize(("t", "state"), STATES)
+def test_equals_the_condensed_formulation_where_that_is_well_conditioned(
+    scenario_data, scheme, t, state
+):
+    """N·T = 1.6 s: the condensed Hessian's condition number is 8e2 (OL/CL) to 2e7 (RCL), and
+    both forms are the same QP in other variables, so their optima must agree."""
     setup = _setup(scenario_data, scheme=scheme)
     mpc = build_mpc(setup)
-    proxsuite = make_backend("proxsuite", mpc.n, mpc.m)
-    fresh = []
-    for t, state in STATES:  # one ProxSuite object updated across problems, like the loop does
-        problem = mpc.build(_input(setup, t, state))
-        a = mpc._backend.solve(*problem)
-        b = proxsuite.solve(*problem)
-        c = make_backend("proxsuite", mpc.n, mpc.m).solve(*problem)
-        np.testing.assert_allclose(b.z, a.z, atol=1e-6)
-        np.testing.assert_allclose(b.z, c.z, atol=1e-7)
-        fresh.append(kkt_residuals(*problem, b)["stationarity"])
-    assert max(fresh) < 1e-5
+    data = _input(setup, t, state)
+    H, g, C, l, u = condensed_qp(mpc, data)
+    assert np.linalg.cond(H) < 1e8
+    z = make_backend("daqp", *C.shape[::-1]).solve(H, g, C, l, u).z  # exact active set
+    cop, x0 = condensed_solution(mpc, data, z)
+    sol = mpc.solve(data)
+    np.testing.assert_allclose(sol.cop_reference, cop, atol=1e-7)
+    np.testing.assert_allclose(sol.initial_reference, x0, atol=1e-7)
+
+
+@pytest.mark.parametrize("scheme", ["cl", "rcl"])
+def test_conditioning_does_not_grow_with_the_horizon(scenario_data, scheme):
+    conds, condensed = [], []
+    for horizon in (16, 32, 64, 100):
+        setup = _setup(scenario_data, scheme=scheme, timing={"horizon": horizon})
+        mpc = build_mpc(setup)
+        conds.append(mpc.cost.condition_number())
+        condensed.append(np.linalg.cond(condensed_qp(mpc, _input(setup, 0.0, STATES[0][1]))[0]))
+    assert max(conds) < 1.05 * min(conds)  # bounded: it converges as N grows
+    assert condensed[2] > 1e15  # e^{2ωNT}: the condensed form is numerically singular at N = 64
+
+
+def test_long_horizon_the_condensed_form_could_not_solve(scenario_data):
+    """RCL at T = 0.1 s, N = 64 (6.4 s) over a whole walking run: DAQP cannot even set up the
+    condensed QP (its Hessian is numerically indefinite), while every capture-point QP is solved
+    with a certified distance to its optimum below 1e-6 m."""
+    setup = _setup(scenario_data, scheme="rcl", timing={"horizon": 64})
+    from humanoid_rmpc.app.runner import run
+
+    result = run(setup, keep_mpc_inputs=True)
+    assert result.completed and not result.log["mpc_relaxed"].any()
+    mpc = build_mpc(setup)
+    metres = max(mpc.sensitivity().values())
+    for data in result.mpc_inputs[::10]:
+        problem = mpc.build(data)
+        solution = make_backend("daqp", mpc.n, mpc.m).solve(*problem)
+        assert distance_bound(*problem, solution) * metres < 1e-6
+    H, g, C, l, u = condensed_qp(mpc, result.mpc_inputs[0])
+    with pytest.raises(SolverError):
+        make_backend("daqp", H.shape[0], C.shape[0]).solve(H, g, C, l, u)
 
 
 def test_infeasible_terminal_constraint_is_relaxed_or_reported(scenario_data):
@@ -121,3 +160,31 @@ def test_reused_daqp_workspace_matches_cold_solves_over_a_run(scenario_data, sch
         cold = make_backend("daqp", mpc.n, mpc.m).solve(*problem)
         np.testing.assert_allclose(warm.solve(*problem).z, cold.z, atol=1e-9)
     assert len(inputs) == 120
+
+
+def test_relaxed_qp_is_the_least_violation_of_the_one_sided_terminal_rows(scenario_data):
+    """Two-sided terminal rows with one slack each give the optimum of the one-sided rows with
+    one slack each (the condensed relaxation): compared on CL after a push."""
+    setup = _setup(scenario_data, "paper_s2_uncertainty", scheme="cl")
+    mpc = build_mpc(setup)
+    data = _input(setup, 0.0, [[0.0, 0.0], [0.03, 0.05]])
+    sol = mpc.solve(data)
+    H, g, C, l, u = condensed_qp(mpc, data)
+    terminal = slice(len(u) - len(data.terminal_polygon.h), len(u))
+    k, n, rho = terminal.stop - terminal.start, H.shape[0], mpc.relax_weight
+    Hr = np.block([[H, np.zeros((n, k))], [np.zeros((k, n)), rho * np.eye(k)]])
+    gr = np.concatenate([g, rho * np.ones(k)])
+    Cr = np.block([[C, np.zeros((len(u), k))], [np.zeros((k, n)), -np.eye(k)]])
+    Cr[terminal, n:] = -np.eye(k)
+    ur = np.concatenate([u, np.zeros(k)])
+    z = make_backend("daqp", n + k, len(ur)).solve(Hr, gr, Cr, np.full(len(ur), -np.inf), ur).z
+    cop, _ = condensed_solution(mpc, data, z)
+    np.testing.assert_allclose(sol.cop_reference, cop, atol=1e-7)
+    assert sol.terminal_violation == pytest.approx(z[n:].max(), rel=1e-7)
+
+
+def test_scenarios_offer_exactly_the_backends_that_pass_the_paper_scenarios():
+    from humanoid_rmpc.control.qp import MPC_SOLVERS
+    from humanoid_rmpc.scenario.schema import SOLVERS
+
+    assert SOLVERS == MPC_SOLVERS == ("daqp",)

@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from humanoid_rmpc.control.mpc import MpcWeights, RobustMpc
+from humanoid_rmpc.control.mpc_constraints import two_sided_rows
 from humanoid_rmpc.errors import EmptySetError, ScenarioError
 from humanoid_rmpc.plan.footsteps import FootstepPlan
 from humanoid_rmpc.scenario.schema import PlanParams, Scenario
@@ -106,7 +107,7 @@ def resolve_desired(
 
 def build_mpc(setup: ControllerSetup) -> RobustMpc:
     s = setup.scenario
-    rows = max(p.H.shape[0] for p in setup.tightened)
+    rows = max(len(two_sided_rows(p)[0]) for p in setup.tightened)  # (19)'s rows per step
     return RobustMpc(
         scheme=s.mpc.scheme,
         margins=setup.margins,

@@ -2,25 +2,36 @@
 
     minimise ½ zᵀ H z + gᵀ z   subject to   l ≤ C z ≤ u
 
-Each backend is set up once with fixed sizes and re-solved with new data every MPC period. A
-failed solve raises :class:`SolverError` with the backend's status; it never returns None.
+Each backend (one module each under :mod:`humanoid_rmpc.control.qp_backends`) is set up once
+with fixed sizes and re-solved with new data every MPC period; a backend may skip re-reading
+H or C when it is handed the same array object as last time (the MPC caches them). A failed
+setup or solve raises :class:`SolverError` with the backend's status; it never returns None.
 Rows without a lower bound carry ``l = -inf``.
 
-- ``daqp``: dual active-set (DAQP), the MPC default: exact active-set solutions, ~10-20 µs here.
-- ``proxsuite``: ProxQP dense (ProxSuite), cold-started with no preconditioning and tight
-  tolerances (DESIGN.md: warm starts from the previous result gave wrong answers on this QP).
+- ``daqp``: dual active set (DAQP), the MPC's solver: exact active-set solutions; with the
+  MPC's H = I its setup is a copy of C, so a new constraint matrix costs O(m n);
+- ``proxsuite``: ProxQP dense (ProxSuite), ``piqp``: proximal interior point (PIQP, dense), and
+  ``clarabel``: interior point (Clarabel, a new solver per QP): measured side by side in the
+  benchmarks, not offered to scenarios (see each module for why).
 """
 
 from __future__ import annotations
 
-import time
+import importlib
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from humanoid_rmpc.errors import SolverError
 
-INF = 1e30  # DAQP treats |bound| >= 1e30 as absent
+# Backends a scenario may name (each passes the paper scenarios over whole runs, tested), and
+# all of them, the measured ones included.
+MPC_SOLVERS = ("daqp",)
+BACKENDS = {
+    name: f"humanoid_rmpc.control.qp_backends.{name}_backend"
+    for name in ("daqp", "proxsuite", "piqp", "clarabel")
+}
 
 
 @dataclass(frozen=True)
@@ -29,111 +40,24 @@ class QpResult:
     multipliers: np.ndarray  # multipliers of the rows of C (>0: upper bound active, <0: lower)
     status: str
     iterations: int
-    solve_time_us: float  # [µs] wall time of the solver call
+    solve_time_us: float  # [µs] wall time of the solver call (data update and solve)
 
 
 class QpInfeasible(SolverError):
     """The QP has no feasible point (as declared by the backend)."""
 
 
-class DaqpBackend:
-    """DAQP through its reusable workspace (``daqp.Model``): set up once, then only the data
-    that changed is updated (the gradient and bounds every period, C and H when they are new
-    arrays). DAQP starts from the previous active set; tests check it against cold solves."""
+class QpBackend(Protocol):
+    name: str
 
-    name = "daqp"
-
-    def __init__(self, n: int, m: int) -> None:
-        import daqp
-
-        self._daqp = daqp
-        self.n, self.m = n, m
-        self._sense = np.zeros(m, dtype=np.int32)
-        self._model = None
-        self._H = self._C = None
-
-    def solve(self, H, g, C, l, u) -> QpResult:
-        lower = np.maximum(l, -INF)
-        upper = np.minimum(u, INF)
-        t0 = time.perf_counter()
-        if self._model is None:
-            self._model = self._daqp.Model()
-            self._model.setup(H, g, C, upper, lower, self._sense)
-        else:
-            update = {"f": g, "bupper": upper, "blower": lower}
-            if C is not self._C:
-                update["A"] = C
-            if H is not self._H:
-                update["H"] = H
-            self._model.update(**update)
-        self._H, self._C = H, C
-        z, _, flag, info = self._model.solve()
-        elapsed = (time.perf_counter() - t0) * 1e6
-        if flag == -1:
-            raise QpInfeasible("DAQP: the QP is infeasible", "infeasible", (H, g, C, l, u))
-        if flag < 1:
-            raise SolverError("DAQP failed", f"exitflag {flag}", (H, g, C, l, u))
-        return QpResult(
-            np.array(z),
-            np.array(info["lam"]),
-            "solved",
-            int(info["iterations"]),
-            elapsed,
-        )
+    def solve(self, H, g, C, l, u) -> QpResult: ...
 
 
-class ProxsuiteBackend:
-    name = "proxsuite"
-
-    def __init__(self, n: int, m: int) -> None:
-        import proxsuite
-
-        self._proxqp = proxsuite.proxqp
-        self.n, self.m = n, m
-        qp = self._proxqp.dense.QP(n, 0, m)
-        qp.settings.eps_abs = 1e-9
-        qp.settings.eps_rel = 0.0
-        qp.settings.eps_primal_inf = 1e-9
-        qp.settings.eps_dual_inf = 1e-9
-        qp.settings.max_iter = 2000
-        qp.settings.verbose = False
-        qp.settings.initial_guess = self._proxqp.InitialGuess.NO_INITIAL_GUESS
-        self._qp = qp
-        self._initialised = False
-
-    def solve(self, H, g, C, l, u) -> QpResult:
-        proxqp = self._proxqp
-        qp = self._qp
-        lower = np.where(np.isfinite(l), l, -np.inf)
-        t0 = time.perf_counter()
-        if self._initialised:
-            qp.update(H, g, None, None, C, lower, u, update_preconditioner=False)
-        else:
-            qp.init(H, g, None, None, C, lower, u, compute_preconditioner=False)
-            self._initialised = True
-        qp.solve()
-        elapsed = (time.perf_counter() - t0) * 1e6
-        status = qp.results.info.status
-        if status == proxqp.QPSolverOutput.PROXQP_PRIMAL_INFEASIBLE:
-            raise QpInfeasible("ProxSuite: the QP is infeasible", str(status), (H, g, C, l, u))
-        if status != proxqp.QPSolverOutput.PROXQP_SOLVED:
-            raise SolverError("ProxSuite failed", str(status), (H, g, C, l, u))
-        return QpResult(
-            np.array(qp.results.x),
-            np.array(qp.results.z),
-            "solved",
-            int(qp.results.info.iter),
-            elapsed,
-        )
-
-
-def make_backend(name: str, n: int, m: int) -> DaqpBackend | ProxsuiteBackend:
+def make_backend(name: str, n: int, m: int) -> QpBackend:
     """A backend for QPs of n variables and m inequality rows."""
-    if name == "daqp":
-        return DaqpBackend(n, m)
-    if name == "proxsuite":
-        return ProxsuiteBackend(n, m)
-    raise ValueError(f"unknown QP backend {name!r} (expected daqp or proxsuite)")
+    if name not in BACKENDS:
+        raise ValueError(f"unknown QP backend {name!r} (expected one of {', '.join(BACKENDS)})")
+    return importlib.import_module(BACKENDS[name]).Backend(n, m)
 
 
 def kkt_residuals(H, g, C, l, u, result: QpResult) -> dict[str, float]:
@@ -147,8 +71,32 @@ def kkt_residuals(H, g, C, l, u, result: QpResult) -> dict[str, float]:
     upper_gap = np.where(y > 0, u - cz, 0.0)
     lower_gap = np.where(y < 0, np.where(np.isfinite(l), cz - l, np.inf), 0.0)
     complementarity = np.max(np.abs(y) * np.abs(upper_gap + lower_gap), initial=0.0)
+    dual = max(
+        np.max(np.where(np.isfinite(u), 0.0, y), initial=0.0),
+        np.max(np.where(np.isfinite(l), 0.0, -y), initial=0.0),
+    )  # a multiplier of the wrong sign for a row without that bound
     return {
         "stationarity": float(stationarity),
         "primal": float(primal),
         "complementarity": float(complementarity),
+        "dual": float(dual),
     }
+
+
+def distance_bound(H, g, C, l, u, result: QpResult) -> float:
+    """A certified bound on |z − z*| for a strictly convex QP, from a primal-dual pair.
+
+    With r = Hz + g + Cᵀy the stationarity residual, y₊ = max(y, 0), y₋ = max(−y, 0), the
+    duality gap of (z, y) is ½ rᵀH⁻¹r + y₊ᵀ(u − Cz) + y₋ᵀ(Cz − l) (no cancellation: every term
+    is small at a solution), and for a feasible z strong convexity gives
+    ½ λ_min(H) |z − z*|² ≤ gap. Infinite when a multiplier has no bound to push on."""
+    z, y = result.z, result.multipliers
+    y_up, y_low = np.maximum(y, 0.0), np.maximum(-y, 0.0)
+    if np.any((y_up > 0) & ~np.isfinite(u)) or np.any((y_low > 0) & ~np.isfinite(l)):
+        return float("inf")
+    cz = C @ z
+    r = H @ z + g + C.T @ y
+    up = np.where(y_up > 0, u - cz, 0.0)
+    low = np.where(y_low > 0, cz - l, 0.0)
+    gap = 0.5 * r @ np.linalg.solve(H, r) + y_up @ np.abs(up) + y_low @ np.abs(low)
+    return float(np.sqrt(2.0 * gap / np.linalg.eigvalsh(H)[0]))

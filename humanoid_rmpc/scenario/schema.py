@@ -21,7 +21,7 @@ from humanoid_rmpc.scenario.walk import WalkParams, walk_phases
 
 SCHEMES = ("ol", "cl", "rcl")
 PLANTS = ("lipm", "humanoid")
-SOLVERS = ("daqp", "proxsuite")
+SOLVERS = ("daqp",)  # MPC QP backends (control.qp.MPC_SOLVERS; the others are only measured)
 SUPPORTS = ("left", "right", "both")
 DISTURBANCE_KINDS = ("constant", "random_T", "random_tau")
 

@@ -1,0 +1,181 @@
+"""The constraints of the three schemes, (19), (29), (30), as rows over the whitened variables.
+
+A polygon's half-planes are paired with their opposites into two-sided rows lo ≤ n·x ≤ hi (a
+sole, a double-support hull of two parallel soles and a symmetric W have only such pairs): half
+the rows, and a flat W (no uncertainty along x) becomes an equality instead of two opposite
+inequalities, with no interior. Rows, for N steps and polygons padded to M rows (a padding row
+is −1 ≤ 0 · u ≤ 1, never active):
+
+- (19)  H_j p^j ∈ [lo_j, hi_j], j = 0 … N−1: with p^j = (a ξ^j − ξ^{j+1})/(a − 1) only ξ^0
+  (hence x^0) enters a bound, that of step 0;
+- (29)  H_N ξ^N ∈ [lo_N, hi_N]: the terminal capture point, a decision variable itself;
+- (30)  w1, w2 ∈ W_t (RCL only): the same rows every period.
+
+In the whitened variables u = R z a row c of C becomes c R⁻¹. The rows of p_a^j R⁻¹ are computed
+once, so a new polygon sequence costs one batched (M × 2)·(2 × n) product per step, O(N M n),
+instead of the O(m n²) of C R⁻¹; a sequence seen before (standing, or the same steps again) is
+taken from a cache, and the same C object lets a backend skip re-reading it.
+
+Relaxation: each terminal row gets a slack s ≥ 0, lo − s ≤ n·ξ^N ≤ hi + s, with the exact
+penalty ρ(Σs + ½|s|²) (at most one side of a pair is violated, so this is the least violation
+of the one-sided rows); whitened, u_s = √ρ s, so the relaxed QP keeps H = I.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from humanoid_rmpc.control.mpc_prediction import AxisMaps, HorizonCost
+from humanoid_rmpc.theory.sets import Polytope
+
+CACHE_SIZE = 64  # polygon sequences kept (a walking gait cycles through ~20)
+PAIR_TOL = 1e-9  # unit normals this close to opposite make one two-sided row
+
+
+def two_sided_rows(polygon: Polytope) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(normals (k, 2), lo (k,), hi (k,)) with {x | lo ≤ normals x ≤ hi} = the polygon.
+
+    Normals point into the half-plane x > 0 (or along +y) and are sorted by angle, so polygons
+    of the same orientation get the same rows in the same order."""
+    H, h = polygon.H, polygon.h
+    rows, paired = [], set()
+    for i in range(len(h)):
+        if i in paired:
+            continue
+        n = H[i]
+        forward = n[0] > PAIR_TOL or (abs(n[0]) <= PAIR_TOL and n[1] > 0)
+        opposite = [j for j in range(i + 1, len(h)) if np.abs(H[j] + n).max() < PAIR_TOL]
+        if opposite:
+            j = opposite[0]
+            paired.add(j)
+            hi, lo = (h[i], -h[j]) if forward else (h[j], -h[i])
+        else:
+            hi, lo = (h[i], -np.inf) if forward else (np.inf, -h[i])
+        rows.append((n if forward else -n, lo, hi))
+    rows.sort(key=lambda r: np.arctan2(r[0][1], r[0][0]))
+    return (
+        np.array([r[0] for r in rows]).reshape(-1, 2),
+        np.array([r[1] for r in rows]),
+        np.array([r[2] for r in rows]),
+    )
+
+
+class HorizonConstraints:
+    def __init__(
+        self,
+        maps: AxisMaps,
+        cost: HorizonCost,
+        horizon: int,
+        max_rows: int,
+        tube_set: Polytope | None,
+        relax_weight: float,
+    ) -> None:
+        N, M, n = horizon, max_rows, cost.n
+        self.horizon, self.max_rows, self.n = N, M, n
+        Rinv, index, n_y = cost.factor_inverse, cost.index, maps.n_y
+        self._cop_rows = np.stack(
+            [maps.cop[:, :n_y] @ Rinv[index[axis], :] for axis in range(2)], axis=1
+        )  # (N, 2 axes, n): p_a^j's row, whitened
+        self._cop0_x0 = maps.cop[0, n_y:].copy()  # p_a^0 = … + this · x_a^0
+        self._terminal_rows = Rinv[index[:, N - 1], :]  # (2, n): ξ_x^N, ξ_y^N
+        tail, tail_lo, tail_hi = np.zeros((0, n)), np.zeros(0), np.zeros(0)
+        if tube_set is not None:
+            normals, lo, hi = two_sided_rows(tube_set)
+            w1, w2 = Rinv[index[:, N], :], Rinv[index[:, N + 1], :]  # (2, n) each
+            tail = np.vstack([normals @ w1, normals @ w2])
+            tail_lo, tail_hi = np.concatenate([lo, lo]), np.concatenate([hi, hi])
+        self._tail, self._tail_lo, self._tail_hi = tail, tail_lo, tail_hi
+        self.m = N * M + M + len(tail)
+        self.relax_scale = float(np.sqrt(relax_weight))  # u_s = √ρ s
+        self._slots: dict[int, tuple[Polytope, int]] = {}  # id(polygon) → (polygon, slot)
+        self._rows = np.zeros((0, M, 2))  # padded two-sided rows per slot
+        self._lo = np.zeros((0, M))
+        self._hi = np.zeros((0, M))
+        self._cache: dict[tuple[int, ...], tuple] = {}
+
+    @property
+    def terminal(self) -> slice:
+        """The rows of (29)."""
+        N, M = self.horizon, self.max_rows
+        return slice(N * M, N * M + M)
+
+    def rows_needed(self, polygon: Polytope) -> int:
+        return len(two_sided_rows(polygon)[0])
+
+    def _slot(self, polygon: Polytope) -> int:
+        """Index of a polygon's padded rows (registered on first sight; the registry keeps the
+        polygon itself, so a reused id() cannot alias)."""
+        entry = self._slots.get(id(polygon))
+        if entry is not None and entry[0] is polygon:
+            return entry[1]
+        normals, lo, hi = two_sided_rows(polygon)
+        k = len(normals)
+        if k > self.max_rows:
+            raise ValueError(f"polygon needs {k} rows, more than max_rows = {self.max_rows}")
+        slot = len(self._rows)
+        rows = np.zeros((1, self.max_rows, 2))
+        lows, highs = -np.ones((1, self.max_rows)), np.ones((1, self.max_rows))
+        rows[0, :k], lows[0, :k], highs[0, :k] = normals, lo, hi
+        self._rows = np.concatenate([self._rows, rows])
+        self._lo = np.concatenate([self._lo, lows])
+        self._hi = np.concatenate([self._hi, highs])
+        self._slots[id(polygon)] = (polygon, slot)
+        return slot
+
+    def sequence(self, polygons: list[Polytope], terminal: Polytope) -> tuple:
+        """(C, l and u without the x^0 term, rows of step 0, polygons, relaxed data) of a
+        polygon sequence, cached."""
+        key = (*map(id, polygons), id(terminal))
+        entry = self._cache.get(key)
+        if entry is not None:  # the entry holds the polygons alive: their ids are theirs
+            return entry
+        if len(polygons) != self.horizon:
+            raise ValueError(f"expected {self.horizon} polygons, got {len(polygons)}")
+        N, M = self.horizon, self.max_rows
+        slots = np.array([self._slot(p) for p in polygons])
+        last = self._slot(terminal)
+        H = self._rows[slots]  # (N, M, 2)
+        C = np.empty((self.m, self.n))
+        C[: N * M] = (H @ self._cop_rows).reshape(N * M, self.n)
+        C[self.terminal] = self._rows[last] @ self._terminal_rows
+        C[N * M + M :] = self._tail
+        lo = np.concatenate([self._lo[slots].ravel(), self._lo[last], self._tail_lo])
+        hi = np.concatenate([self._hi[slots].ravel(), self._hi[last], self._tail_hi])
+        if len(self._cache) >= CACHE_SIZE:
+            self._cache.clear()
+        entry = (C, lo, hi, H[0], (*polygons, terminal), {})
+        self._cache[key] = entry
+        return entry
+
+    def bounds(self, entry: tuple, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(l, u) of this period: step 0's rows less H_0 p^0's x^0 part."""
+        shift = entry[3] @ (x0 @ self._cop0_x0)
+        lo, hi = entry[1].copy(), entry[2].copy()
+        lo[: self.max_rows] -= shift
+        hi[: self.max_rows] -= shift
+        return lo, hi
+
+    def relaxed(self, entry: tuple) -> np.ndarray:
+        """C of the relaxed QP over [u, u_s]: the m rows (the terminal ones for their upper
+        side, less u_s/√ρ), the terminal rows again for their lower side (plus u_s/√ρ), and
+        u_s ≥ 0 (cached with the sequence)."""
+        extra = entry[5]
+        if "C" not in extra:
+            M, m, n = self.max_rows, self.m, self.n
+            C = np.zeros((m + 2 * M, n + M))
+            C[:m, :n] = entry[0]
+            C[self.terminal, n:] = -np.eye(M) / self.relax_scale
+            C[m : m + M, :n] = entry[0][self.terminal]
+            C[m : m + M, n:] = np.eye(M) / self.relax_scale
+            C[m + M :, n:] = np.eye(M)
+            extra["C"] = C
+        return extra["C"]
+
+    def relaxed_bounds(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        M, t = self.max_rows, self.terminal
+        terminal_lo = lo[t].copy()
+        lo = lo.copy()
+        lo[t] = -np.inf
+        lower = np.concatenate([lo, terminal_lo, np.zeros(M)])
+        upper = np.concatenate([hi, np.full(2 * M, np.inf)])
+        return lower, upper

@@ -1,0 +1,79 @@
+"""DAQP (dual active set) through its reusable workspace (``daqp.Model``).
+
+Set up once; then only the data that changed is updated: the gradient and bounds every period,
+C and H when they are new array objects. DAQP factors H once and works on the least-distance
+problem with M = C R⁻¹; with the MPC's whitened H = I that is a scaled copy of C. Each solve
+starts from the previous working set (tests check it against cold solves over whole runs).
+Every return value is checked: setup, update and solve.
+"""
+
+from __future__ import annotations
+
+import time
+
+import daqp
+import numpy as np
+
+from humanoid_rmpc.control.qp import QpInfeasible, QpResult
+from humanoid_rmpc.errors import SolverError
+
+INF = 1e30  # DAQP treats |bound| >= 1e30 as absent
+EXIT = {
+    1: "optimal",
+    2: "soft optimal",
+    -1: "infeasible",
+    -2: "cycling",
+    -3: "unbounded",
+    -4: "iteration limit",
+    -5: "non-convex",
+    -6: "overdetermined initial working set",
+    -7: "time limit",
+    -8: "unsupported problem",
+}
+
+
+def _status(flag: int) -> str:
+    return f"exitflag {flag} ({EXIT.get(flag, 'unknown')})"
+
+
+class Backend:
+    name = "daqp"
+
+    def __init__(self, n: int, m: int) -> None:
+        self.n, self.m = n, m
+        self._sense = np.zeros(m, dtype=np.intc)
+        self._model: daqp.Model | None = None
+        self._H = self._C = None
+
+    def solve(self, H, g, C, l, u) -> QpResult:
+        if C is not self._C and C.shape != (self.m, self.n):
+            raise ValueError(f"C has shape {C.shape}, expected {(self.m, self.n)}")
+        lower = np.maximum(l, -INF)
+        upper = np.minimum(u, INF)
+        t0 = time.perf_counter()
+        if self._model is None:
+            model = daqp.Model()
+            flag, _ = model.setup(H, g, C, upper, lower, self._sense)
+            if flag < 0:
+                raise SolverError("DAQP setup failed", _status(flag), (H, g, C, l, u))
+            self._model = model
+        else:
+            if C is not self._C and H is not self._H:
+                flag = self._model.update(H=H, A=C, f=g, bupper=upper, blower=lower)
+            elif C is not self._C:
+                flag = self._model.update(A=C, f=g, bupper=upper, blower=lower)
+            elif H is not self._H:
+                flag = self._model.update(H=H, f=g, bupper=upper, blower=lower)
+            else:
+                flag = self._model.update(f=g, bupper=upper, blower=lower)
+            if flag < 0:
+                self._model = None  # set up afresh next time
+                raise SolverError("DAQP update failed", _status(flag), (H, g, C, l, u))
+        self._H, self._C = H, C
+        z, _, flag, info = self._model.solve()
+        elapsed = (time.perf_counter() - t0) * 1e6
+        if flag == -1:
+            raise QpInfeasible("DAQP: the QP is infeasible", "infeasible", (H, g, C, l, u))
+        if flag < 1:
+            raise SolverError("DAQP failed", _status(flag), (H, g, C, l, u))
+        return QpResult(z, info["lam"], "solved", int(info["iterations"]), elapsed)
