@@ -4,9 +4,9 @@ Order inside one tick k (time t = kτ): measure x; every T solve the MPC from (x
 x_ref) and reset the reference to (x_ref^0, p_ref^0); send p = p_ref + K(x − x_ref) with the
 plan's contact targets and the push f(k) to the plant; advance the reference by (9).
 
-The LIPM plant evolves a whole MPC period in closed form (``LipmPlant.run_period``); any other
-plant is stepped tick by tick. Both paths log the same quantities, and a test checks that they
-agree on the LIPM.
+The LIPM plant runs a period at a time in closed form (``app.lipm_loop``); any other plant is
+stepped tick by tick here. Both paths log the same quantities (``app.run_log``), and a test
+checks that they agree on the LIPM.
 """
 
 from __future__ import annotations
@@ -16,12 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from humanoid_rmpc.app.controller import (
-    ControllerSetup,
-    build_mpc,
-    horizon_desired,
-    horizon_polygons,
-)
+from humanoid_rmpc.app.controller import ControllerSetup, build_mpc
+from humanoid_rmpc.app.horizon import RunHorizons
+from humanoid_rmpc.app.lipm_loop import run_lipm
+from humanoid_rmpc.app.run_log import RECORDED, TICK_SERIES, complete_log
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
 from humanoid_rmpc.control.tracking import TrackingController
 from humanoid_rmpc.errors import SolverError
@@ -29,22 +27,7 @@ from humanoid_rmpc.sim.disturbance import DisturbanceSchedule
 from humanoid_rmpc.sim.lipm_plant import LipmPlant
 from humanoid_rmpc.sim.plant import Measurement, Plant, TickCommand
 
-# Per-tick series of a run's log, with their shapes per tick.
-TICK_SERIES = {
-    "time": (),  # [s]
-    "com": (2,),  # [m]
-    "com_velocity": (2,),  # [m/s]
-    "capture_point": (2,),  # ξ [m]
-    "cop": (2,),  # measured (humanoid) / applied (LIPM) CoP [m]
-    "cop_command": (2,),  # tracking-law CoP p [m]
-    "cop_reference": (2,),  # p_ref [m]
-    "reference": (2, 2),  # x_ref per axis [c, ċ]
-    "desired_cop": (2,),  # p_d [m]
-    "support_margin": (),  # signed distance of the CoP to 𝒫 [m], > 0 inside
-    "tube_gauge": (),  # gauge of x − x_ref w.r.t. Z [-], ≤ 1 inside the tube
-    "push": (2,),  # [N]
-    "phase": (),  # plan phase index
-}
+__all__ = ["TICK_SERIES", "RunResult", "make_plant", "run"]
 
 
 @dataclass(frozen=True)
@@ -149,59 +132,25 @@ class _Loop:
         fell = measurement is not None and measurement.fell
         return x, fell, measurement.time if fell else None
 
-    def closed_form(self, x: np.ndarray, first: int, last: int, phase: int):
-        """The LIPM's whole period at once (same log as ``tick_by_tick``)."""
-        tracker, plant = self.tracker, self.plant
-        pushes = self.schedule.forces(first, last)
-        support = self.setup.plan.phases[phase].polygon
-        states, refs, cops, fall = plant.run_period(
-            tracker.reference, tracker.cop_reference, tracker.gain, pushes, support
-        )
-        n = len(cops)
-        rows = {
-            "time": np.arange(first, first + n) * self.tau,
-            "com": states[:, :, 0],
-            "com_velocity": states[:, :, 1],
-            "cop_command": cops,
-            "cop": cops,
-            "push": pushes[:n],
-            "reference": refs,
-        }
-        tracker.reference = refs[-1] @ tracker.A.T + np.outer(tracker.cop_reference, tracker.B)
-        self._finish_block(rows, phase)
-        x = _state(plant.measure())
-        return x, fall is not None, plant.time if fall is not None else None
-
     def _finish_block(self, rows: dict, phase: int) -> None:
-        """Derived series of one period (same for both paths)."""
-        setup = self.setup
+        """The period's recorded series, with what the derived series need (``run_log``)."""
         block = {key: np.asarray(value) for key, value in rows.items() if len(value)}
         n = len(block["time"])
-        com, vel, ref = block["com"], block["com_velocity"], block["reference"]
-        block["capture_point"] = com + vel / setup.omega
         block["cop_reference"] = np.tile(self.tracker.cop_reference, (n, 1))
-        block["desired_cop"] = np.tile(setup.plan.desired_cop(block["time"][0]), (n, 1))
-        cop = block["cop"]
-        airborne = np.isnan(cop).any(axis=1)  # no foot on the ground: no CoP, counted as outside
-        margin = np.full(n, -np.inf)
-        if not airborne.all():
-            margin[~airborne] = setup.plan.phases[phase].polygon.signed_distance(cop[~airborne])
-        block["support_margin"] = margin
-        errors = np.stack([com - ref[:, :, 0], vel - ref[:, :, 1]], axis=-1)
-        block["tube_gauge"] = setup.margins.tube_gauges(errors)
+        block["desired_cop"] = np.tile(self.setup.plan.desired_cop(block["time"][0]), (n, 1))
         block["phase"] = np.full(n, phase)
         self.blocks.append(block)
 
-    def log(self, mpc: dict[str, list]) -> dict[str, np.ndarray]:
+    def log(self) -> dict[str, np.ndarray]:
+        keys = (*RECORDED, "cop_reference", "desired_cop", "phase")
         out = {}
-        for key, shape in TICK_SERIES.items():
+        for key in keys:
             parts = [b[key] for b in self.blocks]
-            out[key] = np.concatenate(parts) if parts else np.zeros((0, *shape))
-        extras = {key for b in self.blocks for key in b} - set(TICK_SERIES)
+            out[key] = np.concatenate(parts) if parts else np.zeros((0, *TICK_SERIES[key]))
+        extras = {key for b in self.blocks for key in b} - set(keys)
         for key in sorted(extras):
             out[key] = np.concatenate([b[key] for b in self.blocks if key in b])
-        out.update({key: np.asarray(value) for key, value in mpc.items()})
-        return out
+        return complete_log(self.setup, out)
 
 
 def run(
@@ -213,35 +162,61 @@ def run(
 ) -> RunResult:
     """Simulate the scenario of ``setup`` to its end, a fall, or an MPC failure.
 
-    ``keep_mpc_inputs`` keeps each period's MPC problem data (for benchmarks and solver tests).
+    ``closed_form`` lets the LIPM run a period at a time (``app.lipm_loop``); ``keep_mpc_inputs``
+    keeps each period's MPC problem data (for benchmarks and solver tests).
     """
-    s = setup.scenario
-    timing = s.timing
     plant = plant if plant is not None else make_plant(setup)
     loop = _Loop(setup, plant)
     mpc = build_mpc(setup)
-    tracker = loop.tracker
     x = _state(plant.measure())
+    start = time.perf_counter()
+    if closed_form and isinstance(plant, LipmPlant):
+        log, mpc_log, stop, fell, fall_time, kept = run_lipm(
+            setup, plant, mpc, loop.schedule, x, progress, keep_mpc_inputs
+        )
+    else:
+        log, mpc_log, stop, fell, fall_time, kept = _run_ticks(
+            setup, loop, mpc, x, progress, keep_mpc_inputs
+        )
+    wall = time.perf_counter() - start
+    log.update({key: np.asarray(value) for key, value in mpc_log.items()})
+    log["mpc_failed"] = np.isnan(log["mpc_solve_us"])
+    return RunResult(
+        setup=setup,
+        log=log,
+        completed=stop == "completed",
+        fell=fell,
+        fall_time=fall_time,
+        stop_reason=stop,
+        wall_time=wall,
+        mpc_inputs=tuple(kept),
+    )
+
+
+def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_inputs):
+    """The loop for any plant, stepped tick by tick."""
+    timing = setup.scenario.timing
+    tracker = loop.tracker
     tracker.reset(x, x[:, 0])
-    n_ticks = round(s.duration / timing.tau)
+    n_ticks = round(setup.scenario.duration / timing.tau)
     per = timing.ticks_per_mpc
-    batched = closed_form and hasattr(plant, "run_period")
+    periods = -(-n_ticks // per)
+    horizons = RunHorizons(setup, periods)
     mpc_log: dict[str, list] = {"mpc_time": [], "mpc_solve_us": [], "mpc_relaxed": []}
     stop, fell, fall_time = "completed", False, None
     zero_velocity = np.zeros((timing.horizon, 2))
     kept: list[MpcInput] = []
-    start = time.perf_counter()
-    for first in range(0, n_ticks, per):
+    for k in range(periods):
+        first = k * per
         t = first * timing.tau
-        polygons, terminal = horizon_polygons(setup, t)
-        desired_cop, desired_com = horizon_desired(setup, t)
+        polygons = horizons.polygons(k)
         data = MpcInput(
             state=x,
             reference_state=tracker.reference,
             polygons=polygons,
-            terminal_polygon=terminal,
-            desired_cop=desired_cop,
-            desired_com=desired_com,
+            terminal_polygon=polygons[-1],
+            desired_cop=horizons.desired_cop(k),
+            desired_com=horizons.desired_com(k),
             desired_com_velocity=zero_velocity,
         )
         mpc_log["mpc_time"].append(t)
@@ -258,24 +233,10 @@ def run(
         mpc_log["mpc_relaxed"].append(solution.relaxed)
         tracker.reset(solution.initial_reference, solution.cop_reference[0])
         last = min(first + per, n_ticks)
-        phase = setup.plan.phase_index(t)
-        step = loop.closed_form if batched else loop.tick_by_tick
-        x, fell, fall_time = step(x, first, last, phase)
+        x, fell, fall_time = loop.tick_by_tick(x, first, last, int(horizons.phases[k]))
         if progress is not None:
             progress(last, n_ticks)
         if fell:
             stop = f"fell at t = {fall_time:.3f} s"
             break
-    wall = time.perf_counter() - start
-    log = loop.log(mpc_log)
-    log["mpc_failed"] = np.isnan(log["mpc_solve_us"])
-    return RunResult(
-        setup=setup,
-        log=log,
-        completed=stop == "completed",
-        fell=fell,
-        fall_time=fall_time,
-        stop_reason=stop,
-        wall_time=wall,
-        mpc_inputs=tuple(kept),
-    )
+    return loop.log(), mpc_log, stop, fell, fall_time, kept
