@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from humanoid_rmpc.control.mpc import MpcWeights, RobustMpc
+from humanoid_rmpc.control.mpc import MpcFormulation, MpcWeights, RobustMpc
 from humanoid_rmpc.control.mpc_constraints import two_sided_rows
 from humanoid_rmpc.errors import EmptySetError, ScenarioError
 from humanoid_rmpc.plan.footsteps import FootstepPlan
@@ -35,6 +35,7 @@ class ControllerSetup:
     plan: FootstepPlan
     tightened: tuple[Polytope, ...]  # 𝒫 ⊖ 𝒩 ⊖ KZ per plan phase
     push_limit: float  # [N] f_max of (26)-(27) for the smallest support polygon
+    formulation: MpcFormulation | None = None  # the MPC's run-independent part (build_mpc)
 
 
 def uncertainty_sets(scenario: Scenario, omega: float) -> tuple[Polytope, Polytope]:
@@ -79,7 +80,8 @@ def build_setup(scenario: Scenario) -> ControllerSetup:
             resolve_desired(scenario.plan, plan, tightened), robot.foot_length, robot.foot_width
         )
     push_limit = min(max_push(p, robot.mass, omega, scenario.timing.tau) for p in plan.polygons())
-    return ControllerSetup(scenario, omega, margins, plan, tuple(tightened), push_limit)
+    setup = ControllerSetup(scenario, omega, margins, plan, tuple(tightened), push_limit)
+    return replace(setup, formulation=mpc_formulation(setup))
 
 
 def resolve_desired(
@@ -105,19 +107,38 @@ def resolve_desired(
     return replace(params, desired=tuple(resolved))
 
 
-def build_mpc(setup: ControllerSetup) -> RobustMpc:
+def mpc_formulation(setup: ControllerSetup) -> MpcFormulation:
+    """The scheme's horizon maps, cost factor and every plan polygon's rows, built once."""
     s = setup.scenario
     rows = max(len(two_sided_rows(p)[0]) for p in setup.tightened)  # (19)'s rows per step
-    return RobustMpc(
+    formulation = MpcFormulation(
         scheme=s.mpc.scheme,
         margins=setup.margins,
         period=s.timing.mpc_period,
         horizon=s.timing.horizon,
         weights=MpcWeights(s.mpc.cop_weight, s.mpc.com_weight, s.mpc.com_velocity_weight),
         max_rows=rows,
+        relax_weight=s.mpc.relax_weight,
+    )
+    formulation.constraints.register(setup.tightened)
+    return formulation
+
+
+def build_mpc(setup: ControllerSetup) -> RobustMpc:
+    """A new MPC (fresh solver state) on the setup's formulation."""
+    s = setup.scenario
+    f = setup.formulation or mpc_formulation(setup)
+    return RobustMpc(
+        scheme=f.scheme,
+        margins=f.margins,
+        period=f.period,
+        horizon=f.horizon,
+        weights=f.weights,
+        max_rows=f.max_rows,
         solver=s.mpc.solver,
         on_infeasible=s.mpc.on_infeasible,
-        relax_weight=s.mpc.relax_weight,
+        relax_weight=f.relax_weight,
+        formulation=f,
     )
 
 

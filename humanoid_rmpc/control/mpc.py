@@ -65,8 +65,49 @@ class MpcInfeasible(SolverError):
     """The MPC QP is infeasible and the scenario asked not to relax it."""
 
 
+class MpcFormulation:
+    """What one scheme's QP needs that does not change between runs: the horizon maps, the cost
+    and its Cholesky factor, the constraint rows of every polygon (built once per setup)."""
+
+    def __init__(
+        self,
+        scheme: str,
+        margins: RobustMargins,
+        period: float,
+        horizon: int,
+        weights: MpcWeights,
+        max_rows: int,
+        relax_weight: float = 1e4,
+    ) -> None:
+        if scheme not in ("ol", "cl", "rcl"):
+            raise ValueError(f"unknown scheme {scheme!r}")
+        self.scheme = scheme
+        self.margins = margins
+        self.period = period  # [s] T
+        self.horizon = N = horizon
+        self.weights = weights
+        self.max_rows = M = max_rows
+        self.relax_weight = relax_weight
+        rcl = scheme == "rcl"
+        self.maps = maps = axis_maps(
+            margins.omega, period, N, margins.tube_generators if rcl else None
+        )
+        self.cost = HorizonCost(maps, weights, N)
+        self.constraints = HorizonConstraints(
+            maps, self.cost, N, M, margins.tube_set if rcl else None, relax_weight
+        )
+        self.n, self.m = self.cost.n, self.constraints.m
+        self.identity = np.eye(self.n)
+        self.identity_relaxed = np.eye(self.n + M)
+        # Outputs from (z of one axis, x^0 of that axis): p^0..p^{N−1}, then c^0..c^N, ċ^0..ċ^N.
+        n_y = maps.n_y
+        out = np.vstack([maps.cop, maps.com, maps.com_velocity])
+        self.out_y, self.out_x0 = out[:, :n_y].T.copy(), out[:, n_y:].T.copy()
+
+
 class RobustMpc:
-    """One scheme's QP, built once with fixed sizes and solved every MPC period."""
+    """One scheme's QP, built once with fixed sizes and solved every MPC period (one per run:
+    its backends keep the previous period's working set)."""
 
     def __init__(
         self,
@@ -79,35 +120,26 @@ class RobustMpc:
         solver: str = "daqp",
         on_infeasible: str = "relax",
         relax_weight: float = 1e4,
+        formulation: MpcFormulation | None = None,
     ) -> None:
-        if scheme not in ("ol", "cl", "rcl"):
-            raise ValueError(f"unknown scheme {scheme!r}")
-        self.scheme = scheme
-        self.margins = margins
-        self.period = period  # [s] T
-        self.horizon = N = horizon
-        self.weights = weights
-        self.max_rows = M = max_rows
+        f = formulation or MpcFormulation(
+            scheme, margins, period, horizon, weights, max_rows, relax_weight
+        )
+        if (f.scheme, f.horizon, f.max_rows) != (scheme, horizon, max_rows):
+            raise ValueError("the formulation was built for another scheme, horizon or rows")
+        self.formulation = f
+        self.scheme, self.margins, self.period, self.weights = scheme, margins, period, weights
+        self.horizon, self.max_rows = horizon, max_rows
         self.on_infeasible = on_infeasible
-        self.relax_weight = relax_weight
-        rcl = scheme == "rcl"
-        self.maps = maps = axis_maps(
-            margins.omega, period, N, margins.tube_generators if rcl else None
-        )
-        self.cost = HorizonCost(maps, weights, N)
-        self.constraints = HorizonConstraints(
-            maps, self.cost, N, M, margins.tube_set if rcl else None, relax_weight
-        )
-        self.n_w = 4 if rcl else 0
-        self.n, self.m = self.cost.n, self.constraints.m
-        self._identity = np.eye(self.n)
-        self._identity_relaxed = np.eye(self.n + M)
-        # Outputs from (z of one axis, x^0 of that axis): p^0..p^{N−1}, then c^0..c^N, ċ^0..ċ^N.
-        n_y = maps.n_y
-        out = np.vstack([maps.cop, maps.com, maps.com_velocity])
-        self._out_y, self._out_x0 = out[:, :n_y].T.copy(), out[:, n_y:].T.copy()
+        self.relax_weight = f.relax_weight
+        self.maps, self.cost, self.constraints = f.maps, f.cost, f.constraints
+        self.n, self.m = f.n, f.m
+        self.n_w = 4 if scheme == "rcl" else 0
+        self._identity, self._identity_relaxed = f.identity, f.identity_relaxed
+        self._out_y, self._out_x0 = f.out_y, f.out_x0
+        self._sequences: dict[tuple[int, ...], tuple] = {}
         self._backend = make_backend(solver, self.n, self.m)
-        self._relaxed_backend = make_backend(solver, self.n + M, self.m + 2 * M)
+        self._relaxed_backend = make_backend(solver, self.n + max_rows, self.m + 2 * max_rows)
 
     def initial_reference_offset(self, data: MpcInput) -> np.ndarray:
         """x_ref^0 for OL/CL, or the point x^0 around which RCL chooses it."""
@@ -122,9 +154,9 @@ class RobustMpc:
         g = self.cost.whitened_gradient(
             x0, data.desired_cop, data.desired_com, data.desired_com_velocity
         )
-        entry = self.constraints.sequence(data.polygons, data.terminal_polygon)
+        entry = self.constraints.sequence(data.polygons, data.terminal_polygon, self._sequences)
         lo, hi = self.constraints.bounds(entry, x0)
-        return (self._identity, g, entry[0], lo, hi), entry
+        return (self._identity, g, entry.C, lo, hi), entry
 
     def relaxed_problem(self, problem: tuple, entry: tuple) -> tuple[np.ndarray, ...]:
         """The least-violation QP over [u, u_s] (terminal rows with slacks)."""

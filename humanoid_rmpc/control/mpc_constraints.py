@@ -23,6 +23,8 @@ of the one-sided rows); whitened, u_s = √ρ s, so the relaxed QP keeps H = I.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from humanoid_rmpc.control.mpc_prediction import AxisMaps, HorizonCost
@@ -30,6 +32,17 @@ from humanoid_rmpc.theory.sets import Polytope
 
 CACHE_SIZE = 64  # polygon sequences kept (a walking gait cycles through ~20)
 PAIR_TOL = 1e-9  # unit normals this close to opposite make one two-sided row
+
+
+class Sequence(NamedTuple):
+    """The constraints of one polygon sequence, less the x^0 term of step 0's bounds."""
+
+    C: np.ndarray  # (m, n) whitened rows (shared by sequences of the same shapes)
+    lo: np.ndarray  # (m,)
+    hi: np.ndarray  # (m,)
+    first_rows: np.ndarray  # (M, 2) the normals of step 0
+    relaxed: dict  # the relaxed QP's C, built when first needed
+    polygons: tuple  # keeps the polygons (and so their ids) alive
 
 
 def two_sided_rows(polygon: Polytope) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -88,10 +101,17 @@ class HorizonConstraints:
         self.m = N * M + M + len(tail)
         self.relax_scale = float(np.sqrt(relax_weight))  # u_s = √ρ s
         self._slots: dict[int, tuple[Polytope, int]] = {}  # id(polygon) → (polygon, slot)
-        self._rows = np.zeros((0, M, 2))  # padded two-sided rows per slot
+        self._shapes: dict[bytes, int] = {}  # normals → shape
+        self._slot_of: dict[int, int] = {}  # id(polygon) → slot, for the fast path
+        self._slot_shape = np.zeros(0, dtype=np.intp)  # slot → shape
+        self._rows = np.zeros((0, M, 2))  # padded two-sided rows per shape
         self._lo = np.zeros((0, M))
         self._hi = np.zeros((0, M))
-        self._cache: dict[tuple[int, ...], tuple] = {}
+
+    def register(self, polygons) -> None:
+        """Precompute the rows of polygons the runs will use (else done on first sight)."""
+        for polygon in polygons:
+            self._slot(polygon)
 
     @property
     def terminal(self) -> slice:
@@ -99,12 +119,10 @@ class HorizonConstraints:
         N, M = self.horizon, self.max_rows
         return slice(N * M, N * M + M)
 
-    def rows_needed(self, polygon: Polytope) -> int:
-        return len(two_sided_rows(polygon)[0])
-
     def _slot(self, polygon: Polytope) -> int:
-        """Index of a polygon's padded rows (registered on first sight; the registry keeps the
-        polygon itself, so a reused id() cannot alias)."""
+        """Index of a polygon's padded bounds (registered on first sight; the registry keeps
+        the polygon itself, so a reused id() cannot alias). Polygons with the same normals
+        (soles of one orientation, hulls of one stance) share a shape: the same rows of C."""
         entry = self._slots.get(id(polygon))
         if entry is not None and entry[0] is polygon:
             return entry[1]
@@ -112,60 +130,77 @@ class HorizonConstraints:
         k = len(normals)
         if k > self.max_rows:
             raise ValueError(f"polygon needs {k} rows, more than max_rows = {self.max_rows}")
-        slot = len(self._rows)
-        rows = np.zeros((1, self.max_rows, 2))
+        rows = np.zeros((self.max_rows, 2))
+        rows[:k] = normals
+        shape_key = np.round(rows, 12).tobytes()
+        shape = self._shapes.setdefault(shape_key, len(self._shapes))
+        if shape == len(self._rows):
+            self._rows = np.concatenate([self._rows, rows[None]])
+        slot = len(self._lo)
         lows, highs = -np.ones((1, self.max_rows)), np.ones((1, self.max_rows))
-        rows[0, :k], lows[0, :k], highs[0, :k] = normals, lo, hi
-        self._rows = np.concatenate([self._rows, rows])
+        lows[0, :k], highs[0, :k] = lo, hi
         self._lo = np.concatenate([self._lo, lows])
         self._hi = np.concatenate([self._hi, highs])
+        self._slot_shape = np.append(self._slot_shape, shape)
         self._slots[id(polygon)] = (polygon, slot)
+        self._slot_of[id(polygon)] = slot  # safe: _slots keeps the polygon, so its id, alive
         return slot
 
-    def sequence(self, polygons: list[Polytope], terminal: Polytope) -> tuple:
-        """(C, l and u without the x^0 term, rows of step 0, polygons, relaxed data) of a
-        polygon sequence, cached."""
+    def sequence(self, polygons: list[Polytope], terminal: Polytope, cache: dict) -> Sequence:
+        """C, the bounds without the x^0 term and the rows of step 0 for a polygon sequence,
+        kept in ``cache`` (one per solver, so that a run's cost does not depend on the runs
+        before it): per sequence of polygons, and C per sequence of shapes (a periodic gait
+        goes through the same few)."""
         key = (*map(id, polygons), id(terminal))
-        entry = self._cache.get(key)
+        entry = cache.get(key)
         if entry is not None:  # the entry holds the polygons alive: their ids are theirs
             return entry
         if len(polygons) != self.horizon:
             raise ValueError(f"expected {self.horizon} polygons, got {len(polygons)}")
         N, M = self.horizon, self.max_rows
-        slots = np.array([self._slot(p) for p in polygons])
-        last = self._slot(terminal)
-        H = self._rows[slots]  # (N, M, 2)
-        C = np.empty((self.m, self.n))
-        C[: N * M] = (H @ self._cop_rows).reshape(N * M, self.n)
-        C[self.terminal] = self._rows[last] @ self._terminal_rows
-        C[N * M + M :] = self._tail
-        lo = np.concatenate([self._lo[slots].ravel(), self._lo[last], self._tail_lo])
-        hi = np.concatenate([self._hi[slots].ravel(), self._hi[last], self._tail_hi])
-        if len(self._cache) >= CACHE_SIZE:
-            self._cache.clear()
-        entry = (C, lo, hi, H[0], (*polygons, terminal), {})
-        self._cache[key] = entry
+        try:  # registered polygons: one C-level lookup each
+            slots = np.fromiter(map(self._slot_of.__getitem__, key), np.intp, N + 1)
+        except KeyError:
+            slots = np.array([self._slot(p) for p in (*polygons, terminal)])
+        shape_index = self._slot_shape[slots]
+        shapes = shape_index.tobytes()
+        shaped = cache.get(shapes)
+        if shaped is None:
+            H = self._rows[shape_index]  # (N + 1, M, 2)
+            C = np.empty((self.m, self.n))
+            C[: N * M] = (H[:N] @ self._cop_rows).reshape(N * M, self.n)
+            C[self.terminal] = H[N] @ self._terminal_rows
+            C[N * M + M :] = self._tail
+            shaped = cache[shapes] = (C, H[0], {})
+        lo = np.concatenate([self._lo[slots].ravel(), self._tail_lo])
+        hi = np.concatenate([self._hi[slots].ravel(), self._tail_hi])
+        if len(cache) >= CACHE_SIZE:
+            cache.clear()
+            cache[shapes] = shaped
+        entry = cache[key] = Sequence(
+            shaped[0], lo, hi, shaped[1], shaped[2], (*polygons, terminal)
+        )
         return entry
 
-    def bounds(self, entry: tuple, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def bounds(self, entry: Sequence, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(l, u) of this period: step 0's rows less H_0 p^0's x^0 part."""
-        shift = entry[3] @ (x0 @ self._cop0_x0)
-        lo, hi = entry[1].copy(), entry[2].copy()
+        shift = entry.first_rows @ (x0 @ self._cop0_x0)
+        lo, hi = entry.lo.copy(), entry.hi.copy()
         lo[: self.max_rows] -= shift
         hi[: self.max_rows] -= shift
         return lo, hi
 
-    def relaxed(self, entry: tuple) -> np.ndarray:
+    def relaxed(self, entry: Sequence) -> np.ndarray:
         """C of the relaxed QP over [u, u_s]: the m rows (the terminal ones for their upper
         side, less u_s/√ρ), the terminal rows again for their lower side (plus u_s/√ρ), and
         u_s ≥ 0 (cached with the sequence)."""
-        extra = entry[5]
+        extra = entry.relaxed
         if "C" not in extra:
             M, m, n = self.max_rows, self.m, self.n
             C = np.zeros((m + 2 * M, n + M))
-            C[:m, :n] = entry[0]
+            C[:m, :n] = entry.C
             C[self.terminal, n:] = -np.eye(M) / self.relax_scale
-            C[m : m + M, :n] = entry[0][self.terminal]
+            C[m : m + M, :n] = entry.C[self.terminal]
             C[m : m + M, n:] = np.eye(M) / self.relax_scale
             C[m + M :, n:] = np.eye(M)
             extra["C"] = C

@@ -45,7 +45,8 @@ class LipmBatch:
         padded = np.zeros((self.periods * per, 2))
         padded[:ticks] = v
         # δ's disturbance part at ticks 0..n of each period: (periods, n + 1, axis, state).
-        self.err_pushed = np.einsum("isl,kla->kias", conv, padded.reshape(-1, per, 2))
+        pushed = conv.reshape(-1, n) @ padded.reshape(-1, per, 2)  # (periods, (n+1)·2, axis)
+        self.err_pushed = pushed.reshape(-1, n + 1, 2, 2).transpose(0, 1, 3, 2).copy()
         # Per-period end maps (the last period may be shorter).
         self._end = [self._end_maps(n)] * self.periods
         last = ticks - (self.periods - 1) * per
@@ -67,10 +68,13 @@ class LipmBatch:
         CoPs (with the model error), and the capture point after the tick. Inputs per period
         (periods, 2, 2) / (periods, 2)."""
         k, n = len(states), self.per
-        ref = np.einsum("ist,kat->kias", self.ref_free, references)
-        ref += self.ref_forced[None, :, None, :] * cop_references[:, None, :, None]
-        err = np.einsum("ist,kat->kias", self.err_free, states - references)
-        err += self.err_pushed[:k]
+        # (k, axis, t) @ (n+1, t, s) → (k, n+1, axis, s) as one matrix product
+        ref_free = self.ref_free.transpose(2, 0, 1).reshape(2, -1)  # (t, (n+1)·s)
+        err_free = self.err_free.transpose(2, 0, 1).reshape(2, -1)
+        ref = (references @ ref_free).reshape(k, 2, n + 1, 2).transpose(0, 2, 1, 3)
+        ref = ref + self.ref_forced[None, :, None, :] * cop_references[:, None, :, None]
+        err = (states - references) @ err_free
+        err = err.reshape(k, 2, n + 1, 2).transpose(0, 2, 1, 3) + self.err_pushed[:k]
         x = ref + err  # (k, n + 1, 2, 2): ticks 0..n of each period
         cop = cop_references[:, None, :] + err[:, :n] @ self.gain
         after = x[:, 1:, :, 0] + x[:, 1:, :, 1] / self.omega  # ξ after each tick

@@ -104,12 +104,12 @@ class RobustMargins:
 def _gauges(P: Polytope, points: np.ndarray, tol: float = 1e-12) -> np.ndarray:
     """Minkowski functional min{t ≥ 0 : x ∈ tP} of each point (n, 2), for a set P containing the
     origin, possibly flat (rows with h = 0: any positive H x puts the point out, gauge inf)."""
-    values = points @ P.H.T  # (n, rows)
-    positive = P.h > tol
-    gauge = (values[:, positive] / P.h[positive]).max(axis=1, initial=0.0)
+    values = P.H @ points.T  # (rows, n): reduced over its first axis (numpy reduces a short
+    positive = P.h > tol  # last axis ~30× slower)
+    gauge = (values[positive] / P.h[positive, None]).max(axis=0, initial=0.0)
     if positive.all():
         return gauge
-    flat = (values[:, ~positive] > 1e-12).any(axis=1)
+    flat = (values[~positive] > 1e-12).any(axis=0)
     return np.where(flat, np.inf, gauge)
 
 

@@ -386,7 +386,9 @@ class Polytope:
             raise NotImplementedError("signed_distance supports d = 1 and d = 2")
         pts, single = _as_points(point, self.dim)
         verts = self._require_nonempty("signed_distance")
-        slack = (self.h - pts @ self.H.T).min(axis=1)  # exact inside: redundant rows lie farther
+        # exact inside: redundant rows lie farther (reduced over the first axis: numpy reduces
+        # a short last axis ~30× slower)
+        slack = (self.h[:, None] - self.H @ pts.T).min(axis=0)
         if self.dim == 1:
             dist = slack  # min(x - lo, hi - x): also minus the distance outside
         else:
