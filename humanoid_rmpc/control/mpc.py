@@ -58,7 +58,6 @@ class MpcSolution:
     terminal_violation: float  # [m] max slack used (0 when not relaxed)
     solve_time_us: float  # [µs] the QP backend's call (update and solve)
     iterations: int
-    decision: np.ndarray | None = None  # z = [ξ_x, ξ_y, (w1, w2)] (the capture points [m])
 
 
 class MpcInfeasible(SolverError):
@@ -103,6 +102,9 @@ class MpcFormulation:
         n_y = maps.n_y
         out = np.vstack([maps.cop, maps.com, maps.com_velocity])
         self.out_y, self.out_x0 = out[:, :n_y].T.copy(), out[:, n_y:].T.copy()
+        # The same from the whitened u directly: u @ out_u → (2 axes · (3N + 2)).
+        Rinv = self.cost.factor_inverse
+        self.out_u = np.hstack([Rinv[index, :].T @ self.out_y for index in self.cost.index])
 
 
 class RobustMpc:
@@ -136,7 +138,7 @@ class RobustMpc:
         self.n, self.m = f.n, f.m
         self.n_w = 4 if scheme == "rcl" else 0
         self._identity, self._identity_relaxed = f.identity, f.identity_relaxed
-        self._out_y, self._out_x0 = f.out_y, f.out_x0
+        self._out_y, self._out_x0, self._out_u = f.out_y, f.out_x0, f.out_u
         self._sequences: dict[tuple[int, ...], tuple] = {}
         self._backend = make_backend(solver, self.n, self.m)
         self._relaxed_backend = make_backend(solver, self.n + max_rows, self.m + 2 * max_rows)
@@ -173,8 +175,8 @@ class RobustMpc:
             if self.on_infeasible != "relax":
                 raise MpcInfeasible("MPC infeasible", exc.status, exc.problem) from exc
             result = self._relaxed_backend.solve(*self.relaxed_problem(problem, entry))
-            return self._solution(data, result, relaxed=True)
-        return self._solution(data, result, relaxed=False)
+            return self.solution_from(data, result, relaxed=True)
+        return self.solution_from(data, result, relaxed=False)
 
     def decision(self, u: np.ndarray) -> np.ndarray:
         """z = R⁻¹ u: the capture points ξ^1..N per axis, then RCL's w1, w2."""
@@ -193,11 +195,11 @@ class RobustMpc:
             "com_velocity": float(norms[2 * N + 1 :].max()),
         }
 
-    def _solution(self, data: MpcInput, result: QpResult, relaxed: bool) -> MpcSolution:
+    def solution_from(self, data: MpcInput, result: QpResult, relaxed: bool = False) -> MpcSolution:
+        """The MpcSolution of a backend result on :meth:`build`'s QP (or the relaxed one)."""
         N = self.horizon
-        z = self.decision(result.z)
         x0 = self.initial_reference_offset(data)
-        out = z[self.cost.index] @ self._out_y + x0 @ self._out_x0  # (2 axes, 3N + 2)
+        out = (result.z[: self.n] @ self._out_u).reshape(2, -1) + x0 @ self._out_x0  # (2, 3N+2)
         cop = out[:, :N].T
         predicted = out[:, N:].reshape(2, 2, N + 1).transpose(2, 0, 1)
         violation = 0.0
@@ -213,5 +215,4 @@ class RobustMpc:
             terminal_violation=violation,
             solve_time_us=result.solve_time_us,
             iterations=result.iterations,
-            decision=z,
         )
