@@ -12,7 +12,7 @@ from humanoid_rmpc.control.qp import distance_bound, kkt_residuals, make_backend
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.scenario.schema import parse_scenario
 from humanoid_rmpc.theory.lipm import lipm_matrices
-from tests.condensed_mpc import condensed_qp, condensed_solution
+from condensed_mpc import condensed_qp, condensed_solution
 
 
 def _setup(scenario_data, name="paper_s3_walk", timing=None, **mpc):
