@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from condensed_mpc import condensed_qp, condensed_solution
 
 from humanoid_rmpc.app.controller import build_mpc, build_setup, horizon_desired, horizon_polygons
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
@@ -12,7 +13,6 @@ from humanoid_rmpc.control.qp import distance_bound, kkt_residuals, make_backend
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.scenario.schema import parse_scenario
 from humanoid_rmpc.theory.lipm import lipm_matrices
-from condensed_mpc import condensed_qp, condensed_solution
 
 
 def _setup(scenario_data, name="paper_s3_walk", timing=None, **mpc):
