@@ -33,7 +33,7 @@ def test_overrides_reach_the_validated_scenario():
 
 def test_an_overridden_value_is_validated_like_the_file():
     path = SCENARIOS / "walk_forward.toml"
-    with pytest.raises(ScenarioError, match=r"^timing\.horizon: must be an integer >= 1"):
+    with pytest.raises(ScenarioError, match=r"^timing\.horizon: must be an integer in \[1, 100\]"):
         load_scenario(path, [parse_override("timing.horizon=0")])
     with pytest.raises(ScenarioError, match=r"^mpc\.schme: unknown key"):
         load_scenario(path, [parse_override("mpc.schme=ol")])

@@ -1,16 +1,16 @@
-"""Typed readers for one TOML table: every value checked, every unknown key refused.
+"""Reading one TOML table against its declared fields: every value checked, unknown keys refused.
 
-Each reader takes the dotted path of the field so that an error names it exactly, e.g.
-``timing.tau_s: must be > 0 s, got -0.005``.
+Each value is read through its :class:`~humanoid_rmpc.scenario.spec.Spec` and the dotted path of
+the field, so that an error names it exactly, e.g. ``timing.tau_s: must be in [0.0005, 0.05] s,
+got -0.005``.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
 from typing import Any
 
 from humanoid_rmpc.errors import ScenarioError
+from humanoid_rmpc.scenario.spec import Spec, spec_of, specs
 
 
 class Table:
@@ -37,6 +37,23 @@ class Table:
             raise ScenarioError(self.name(key), None, "is required")
         return default
 
+    def read(self, spec: Spec) -> Any:
+        """The checked value of a declared field, its default when absent (None: not given)."""
+        self.used.add(spec.key)
+        if spec.key not in self.data:
+            if spec.required:
+                raise ScenarioError(self.name(spec.key), None, "is required")
+            return spec.default
+        return spec.check(self.name(spec.key), self.data[spec.key])
+
+    def field(self, cls: type, attribute: str) -> Any:
+        """:meth:`read` of the field ``attribute`` declared by the section dataclass ``cls``."""
+        return self.read(spec_of(cls, attribute))
+
+    def section(self, cls: type, exclude: tuple[str, ...] = ()) -> dict[str, Any]:
+        """Every declared field of ``cls`` (but ``exclude``) read, as keyword arguments."""
+        return {name: self.read(spec) for name, spec in specs(cls) if name not in exclude}
+
     def table(self, key: str, required: bool = False) -> Table:
         value = self.raw(key, ... if required else {})
         return Table(value, self.name(key))
@@ -47,60 +64,6 @@ class Table:
             raise ScenarioError(self.name(key), value, "expected an array of tables")
         return [Table(item, f"{self.name(key)}[{i}]") for i, item in enumerate(value)]
 
-    def number(
-        self,
-        key: str,
-        default: float | None = None,
-        *,
-        unit: str = "",
-        positive: bool = False,
-        nonnegative: bool = False,
-    ) -> float:
-        value = self.raw(key, ... if default is None else default)
-        return check_number(
-            self.name(key), value, unit=unit, positive=positive, nonnegative=nonnegative
-        )
-
-    def integer(self, key: str, default: int | None = None, *, minimum: int = 1) -> int:
-        value = self.raw(key, ... if default is None else default)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ScenarioError(self.name(key), value, "expected an integer")
-        if value < minimum:
-            raise ScenarioError(self.name(key), value, f"must be an integer >= {minimum}")
-        return value
-
-    def boolean(self, key: str, default: bool) -> bool:
-        value = self.raw(key, default)
-        if not isinstance(value, bool):
-            raise ScenarioError(self.name(key), value, "expected true or false")
-        return value
-
-    def string(self, key: str, default: str | None = None) -> str:
-        value = self.raw(key, ... if default is None else default)
-        if not isinstance(value, str):
-            raise ScenarioError(self.name(key), value, "expected a string")
-        return value
-
-    def choice(self, key: str, choices: Sequence[str], default: str | None = None) -> str:
-        value = self.string(key, default)
-        if value not in choices:
-            raise ScenarioError(self.name(key), value, f"expected one of {', '.join(choices)}")
-        return value
-
-    def vector(
-        self, key: str, size: int, default: Sequence[float] | None = None, *, unit: str = ""
-    ) -> tuple[float, ...]:
-        value = self.raw(key, ... if default is None else list(default))
-        return check_vector(self.name(key), value, size, unit=unit)
-
-    def interval(
-        self, key: str, default: Sequence[float] | None = None, *, unit: str = "m"
-    ) -> tuple[float, float]:
-        lo, hi = self.vector(key, 2, default, unit=unit)
-        if lo > hi:
-            raise ScenarioError(self.name(key), [lo, hi], f"expected [lo, hi] with lo <= hi {unit}")
-        return lo, hi
-
     def finish(self) -> None:
         """Refuse every key that no reader consumed."""
         for key in self.data:
@@ -109,32 +72,19 @@ class Table:
                 raise ScenarioError(self.name(key), self.data[key], f"unknown key (known: {known})")
 
 
-def check_number(
-    name: str, value: Any, *, unit: str = "", positive: bool = False, nonnegative: bool = False
-) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ScenarioError(name, value, f"expected a number{' in ' + unit if unit else ''}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ScenarioError(name, value, "expected a finite number")
-    suffix = f" {unit}" if unit else ""
-    if positive and value <= 0.0:
-        raise ScenarioError(name, value, f"must be > 0{suffix}")
-    if nonnegative and value < 0.0:
-        raise ScenarioError(name, value, f"must be >= 0{suffix}")
-    return value
-
-
-def check_vector(name: str, value: Any, size: int, *, unit: str = "") -> tuple[float, ...]:
-    if not isinstance(value, list) or len(value) != size:
-        raise ScenarioError(name, value, f"expected an array of {size} numbers{' ' + unit}")
-    return tuple(check_number(f"{name}[{i}]", v, unit=unit) for i, v in enumerate(value))
-
-
 def check_multiple(name: str, value: float, base: float, base_name: str) -> int:
     """``value`` must be a positive integer multiple of ``base``; returns the ratio."""
     ratio = value / base
     count = round(ratio)
     if count < 1 or abs(ratio - count) > 1e-9 * max(1.0, ratio):
         raise ScenarioError(name, value, f"must be an integer multiple of {base_name} = {base} s")
+    return count
+
+
+def check_on_grid(name: str, value: float, base: float, base_name: str) -> int:
+    """``value`` >= 0 must be an integer multiple of ``base`` (0 allowed); returns the ratio."""
+    ratio = value / base
+    count = round(ratio)
+    if abs(ratio - count) > 1e-9 * max(1.0, ratio):
+        raise ScenarioError(name, value, f"must be a multiple of {base_name} = {base} s")
     return count

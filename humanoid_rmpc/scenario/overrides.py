@@ -39,6 +39,8 @@ def parse_value(text: str, field: str = "--set") -> Any:
     """A TOML value (number, boolean, string, array, inline table); a bare word is a string."""
     try:
         return tomllib.loads(f"v = {text}")["v"]
+    except RecursionError:
+        raise ScenarioError(field, text, "a TOML value nested less deeply") from None
     except tomllib.TOMLDecodeError:
         if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_\-]*", text.strip()):
             return text.strip()
@@ -53,6 +55,21 @@ def parse_override(text: str) -> tuple[Path, Any]:
     if not sep or not key.strip():
         raise ScenarioError("--set", text, "key.path=value")
     return parse_path(key), parse_value(value)
+
+
+def seed_overrides(data: Mapping[str, Any], seed: int) -> list[tuple[Path, Any]]:
+    """The overrides of ``--seed``: ``disturbance[i].seed = seed + i`` for every random phase i
+    (constant phases have no seed; distinct seeds keep two random phases' draws independent)
+    and ``plant.seed = seed``. Validated like the file afterwards."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ScenarioError("--seed", seed, "expected an integer >= 0")
+    out: list[tuple[Path, Any]] = [(("plant", "seed"), seed)]
+    phases = data.get("disturbance", [])
+    if isinstance(phases, list):
+        for i, phase in enumerate(phases):
+            if isinstance(phase, dict) and phase.get("kind") != "constant":
+                out.append((("disturbance", i, "seed"), seed + i))
+    return out
 
 
 def path_name(path: Path) -> str:

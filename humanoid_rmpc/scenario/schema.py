@@ -1,12 +1,18 @@
-"""The scenario file (TOML): every parameter of a run, with types, units and defaults in one place.
+"""The scenario file (TOML): every parameter of a run, with types, units, defaults and ranges.
 
 A scenario names the robot and LIPM constants (Table I), the rates, the MPC scheme and weights of
 (28), the uncertainty sets W and 𝒩, the footstep plan, the disturbance schedule and the plant.
-Units are part of the key names (``_s``, ``_m``, ``_kg``, ``_n``). See ``scenarios/*.toml``.
+Units are part of the key names (``_s``, ``_m``, ``_kg``, ``_n``). Each table is declared once,
+in :mod:`humanoid_rmpc.scenario.sections` (``docs/scenarios.md`` is generated from them); this
+module reads a file, ties the tables together and checks the rules that span several of them.
+See ``scenarios/*.toml``.
 """
 
 from __future__ import annotations
 
+import math
+import os
+import stat
 import tomllib
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
@@ -16,125 +22,65 @@ from typing import Any
 from humanoid_rmpc.errors import ScenarioError
 from humanoid_rmpc.scenario.fields import Table, check_multiple
 from humanoid_rmpc.scenario.overrides import Path as OverridePath
-from humanoid_rmpc.scenario.overrides import apply_overrides
-from humanoid_rmpc.scenario.walk import WalkParams, walk_phases
+from humanoid_rmpc.scenario.overrides import apply_overrides, path_name, seed_overrides
+from humanoid_rmpc.scenario.sections import disturbance, mpc, plan, plant, robot, timing
+from humanoid_rmpc.scenario.sections import uncertainty as uncertainty_section
+from humanoid_rmpc.scenario.sections.disturbance import DISTURBANCE_KINDS, DisturbancePhase
+from humanoid_rmpc.scenario.sections.mpc import SCHEMES, SOLVERS, MpcParams
+from humanoid_rmpc.scenario.sections.plan import SUPPORTS, DesiredOverride, Phase, PlanParams
+from humanoid_rmpc.scenario.sections.plant import PLANTS, PlantParams
+from humanoid_rmpc.scenario.sections.robot import RobotParams
+from humanoid_rmpc.scenario.sections.timing import PREVIEW_LIMIT, Timing
+from humanoid_rmpc.scenario.sections.uncertainty import Uncertainty
+from humanoid_rmpc.scenario.spec import DURATION_MAX, Section, Spec, number, spec_of, string
 
-SCHEMES = ("ol", "cl", "rcl")
-PLANTS = ("lipm", "humanoid")
-SOLVERS = ("daqp", "proxsuite")
-SUPPORTS = ("left", "right", "both")
-DISTURBANCE_KINDS = ("constant", "random_T", "random_tau")
+__all__ = [
+    "DISTURBANCE_KINDS",
+    "PLANTS",
+    "SCHEMES",
+    "SOLVERS",
+    "SUPPORTS",
+    "DesiredOverride",
+    "DisturbancePhase",
+    "MpcParams",
+    "Phase",
+    "PlanParams",
+    "PlantParams",
+    "RobotParams",
+    "Scenario",
+    "Timing",
+    "Uncertainty",
+    "load_scenario",
+    "parse_scenario",
+    "read_scenario_data",
+]
 
-
-@dataclass(frozen=True)
-class RobotParams:
-    mass: float = 58.0  # [kg] m, Table I
-    com_height: float = 0.8  # [m] c^z, Table I
-    gravity: float = 9.81  # [m/s^2] g, Table I
-    foot_length: float = 0.24  # [m] sole size along the foot's x axis
-    foot_width: float = 0.14  # [m] sole size along the foot's y axis (𝒫 = [-0.07, 0.07], Table I)
-
-
-@dataclass(frozen=True)
-class Timing:
-    sim_dt: float = 0.001  # [s] physics step (humanoid plant)
-    tau: float = 0.005  # [s] τ, tracking period, Table I
-    mpc_period: float = 0.1  # [s] T, MPC period, Table I
-    horizon: int = 16  # N, Table I
-
-    @property
-    def ticks_per_mpc(self) -> int:
-        return round(self.mpc_period / self.tau)
-
-    @property
-    def steps_per_tick(self) -> int:
-        return round(self.tau / self.sim_dt)
-
-
-@dataclass(frozen=True)
-class MpcParams:
-    scheme: str = "rcl"  # "ol" | "cl" | "rcl" (Section V)
-    cop_weight: float = 1.0  # α1 of (28) [1/m^2]
-    com_weight: float = 0.0  # α2 of (28) [1/m^2]
-    com_velocity_weight: float = 0.01  # α3 of (28) [s^2/m^2]
-    on_infeasible: str = "relax"  # "relax": least-violation terminal constraint | "fail"
-    relax_weight: float = 1e4  # weight of the terminal-constraint violation when relaxed
-    solver: str = "daqp"  # QP backend
-
-
-@dataclass(frozen=True)
-class Uncertainty:
-    w_x: tuple[float, float] = (0.0, 0.0)  # [m] W on x, CoP-equivalent (v = −f/(mω²))
-    w_y: tuple[float, float] = (-0.05, 0.05)  # [m] W on y, Table I
-    push_max: float | None = None  # [N] if set, W is the disc |f| ≤ push_max (outer polygon)
-    model_error_x: tuple[float, float] = (0.0, 0.0)  # [m] 𝒩 on x (−n ∈ 𝒩, eq. 6)
-    model_error_y: tuple[float, float] = (0.0, 0.0)  # [m] 𝒩 on y
-    model_error_in_tube: bool = True  # n is not compensated: the tube Z is built from W ⊕ 𝒩
-
-
-@dataclass(frozen=True)
-class Phase:
-    duration: float  # [s], a multiple of T
-    support: str  # "left" | "right" | "both"
-    land: tuple[float, float, float] | None = None  # swing foot target (x [m], y [m], yaw [rad])
-
-
-@dataclass(frozen=True)
-class DesiredOverride:
-    start: float  # [s]
-    cop: tuple[float, float] | None = None  # p_d = ξ_d from this time on [m]
-    # or: p_d = ξ_d on the boundary of 𝒫 ⊖ 𝒩 ⊖ KZ, along this direction from the support centre
-    margin_boundary: tuple[float, float] | None = None
-
-
-@dataclass(frozen=True)
-class PlanParams:
-    left_foot: tuple[float, float, float] = (0.0, 0.1, 0.0)  # initial sole centre x, y [m], yaw
-    right_foot: tuple[float, float, float] = (0.0, -0.1, 0.0)
-    swing_height: float = 0.05  # [m]
-    # [s] force-transfer ramp of a stance foot's load bound before lift-off / after touch-down.
-    # 0 by default: a ramp caps a foot's share of the load regardless of the commanded CoP, so
-    # the whole-body QP cannot realise a CoP the MPC placed in double support during the ramp.
-    load_ramp: float = 0.0
-    phases: tuple[Phase, ...] = (Phase(duration=1.0, support="both"),)
-    desired: tuple[DesiredOverride, ...] = ()
-
-
-@dataclass(frozen=True)
-class DisturbancePhase:
-    start: float  # [s]
-    end: float  # [s]
-    kind: str  # "constant" | "random_T" | "random_tau"
-    force: tuple[float, float] | None = None  # [N] for "constant" (or given as v, below)
-    v: tuple[float, float] | None = None  # [m] for "constant": CoP-equivalent v, f = −mω²v (27)
-    scale: float = 1.0  # random draws are uniform in scale·W
-    seed: int = 0
-
-
-@dataclass(frozen=True)
-class PlantParams:
-    kind: str = "lipm"  # "lipm" | "humanoid"
-    divergence: float = 0.5  # [m] LIPM: CP this far outside 𝒫 counts as a fall
-    model: str = "models/hrp2_like/scene.xml"  # humanoid: MJCF scene, relative to the repository
-    friction: float = 0.7  # humanoid: μ of the whole-body QP's friction cones [-]
-    fall_base_height: float = 0.45  # [m] humanoid: base below this height is a fall
-    settle: float = 0.5  # [s] humanoid: stand under the whole-body QP before the clock starts
-    model_error: bool = False  # LIPM: realise a CoP error drawn uniformly in 𝒩 every τ
-    seed: int = 0  # LIPM: seed of those draws
+FILE_SIZE_LIMIT = 1 << 20  # [bytes] a scenario is a few kB; a 1 MiB file is not one
+NESTING_LIMIT = 8  # tables/arrays deep; a scenario needs 4 (disturbance → [i] → force_n → [j])
 
 
 @dataclass(frozen=True)
 class Scenario:
-    name: str
-    description: str
-    duration: float  # [s]
-    robot: RobotParams
-    timing: Timing
-    mpc: MpcParams
-    uncertainty: Uncertainty
-    plan: PlanParams
-    disturbances: tuple[DisturbancePhase, ...]
-    plant: PlantParams
+    name: str = string(
+        "name", default_text="the file's name", meaning="the run's name in summaries and titles"
+    )
+    description: str = string("description", meaning="one line: what the scenario shows")
+    duration: float = number(
+        "duration_s",
+        unit="s",
+        low=0.0,
+        high=DURATION_MAX,
+        low_open=True,
+        meaning="length of the run, a multiple of the MPC period T",
+        why="bounds a run's work: 600 s of full body is ~1.5 min of CPU here",
+    )
+    robot: RobotParams = RobotParams()
+    timing: Timing = Timing()
+    mpc: MpcParams = MpcParams()
+    uncertainty: Uncertainty = Uncertainty()
+    plan: PlanParams = PlanParams()
+    disturbances: tuple[DisturbancePhase, ...] = ()
+    plant: PlantParams = PlantParams()
     source: Path | None = None
 
     def with_overrides(self, scheme: str | None = None, plant: str | None = None) -> Scenario:
@@ -151,227 +97,141 @@ class Scenario:
         return out
 
 
-def _robot(t: Table) -> RobotParams:
-    d = RobotParams()
-    out = RobotParams(
-        mass=t.number("mass_kg", d.mass, unit="kg", positive=True),
-        com_height=t.number("com_height_m", d.com_height, unit="m", positive=True),
-        gravity=t.number("gravity_m_s2", d.gravity, unit="m/s^2", positive=True),
-        foot_length=t.number("foot_length_m", d.foot_length, unit="m", positive=True),
-        foot_width=t.number("foot_width_m", d.foot_width, unit="m", positive=True),
-    )
-    t.finish()
-    return out
-
-
-def _timing(t: Table) -> Timing:
-    d = Timing()
-    out = Timing(
-        sim_dt=t.number("sim_dt_s", d.sim_dt, unit="s", positive=True),
-        tau=t.number("tau_s", d.tau, unit="s", positive=True),
-        mpc_period=t.number("mpc_period_s", d.mpc_period, unit="s", positive=True),
-        horizon=t.integer("horizon", d.horizon, minimum=1),
-    )
-    t.finish()
-    check_multiple(t.name("tau_s"), out.tau, out.sim_dt, "timing.sim_dt_s")
-    check_multiple(t.name("mpc_period_s"), out.mpc_period, out.tau, "timing.tau_s")
-    return out
-
-
-def _mpc(t: Table) -> MpcParams:
-    d = MpcParams()
-    out = MpcParams(
-        scheme=t.choice("scheme", SCHEMES, d.scheme),
-        cop_weight=t.number("cop_weight", d.cop_weight, nonnegative=True),
-        com_weight=t.number("com_weight", d.com_weight, nonnegative=True),
-        com_velocity_weight=t.number(
-            "com_velocity_weight", d.com_velocity_weight, nonnegative=True
-        ),
-        on_infeasible=t.choice("on_infeasible", ("relax", "fail"), d.on_infeasible),
-        relax_weight=t.number("relax_weight", d.relax_weight, positive=True),
-        solver=t.choice("solver", SOLVERS, d.solver),
-    )
-    t.finish()
-    if out.cop_weight + out.com_weight + out.com_velocity_weight <= 0.0:
-        raise ScenarioError(t.name("cop_weight"), 0.0, "at least one weight of (28) must be > 0")
-    return out
-
-
-def _uncertainty(t: Table) -> Uncertainty:
-    d = Uncertainty()
-    push_max = None
-    if t.has("push_max_n"):
-        if t.has("w_x_m") or t.has("w_y_m"):
-            raise ScenarioError(
-                t.name("push_max_n"), t.raw("push_max_n"), "give either push_max_n or w_x_m/w_y_m"
-            )
-        push_max = t.number("push_max_n", unit="N", nonnegative=True)
-    out = Uncertainty(
-        w_x=t.interval("w_x_m", d.w_x) if push_max is None else (0.0, 0.0),
-        w_y=t.interval("w_y_m", d.w_y) if push_max is None else (0.0, 0.0),
-        push_max=push_max,
-        model_error_x=t.interval("model_error_x_m", d.model_error_x),
-        model_error_y=t.interval("model_error_y_m", d.model_error_y),
-        model_error_in_tube=t.boolean("model_error_in_tube", d.model_error_in_tube),
-    )
-    t.finish()
-    for key, (lo, hi) in (("w_x_m", out.w_x), ("w_y_m", out.w_y)):
-        if not lo <= 0.0 <= hi:
-            raise ScenarioError(t.name(key), [lo, hi], "W must contain 0 (no uncertainty)")
-    return out
-
-
-def _walk(w: Table, timing: Timing) -> WalkParams:
-    walk = WalkParams(
-        steps=w.integer("steps", minimum=1),
-        stride=w.vector("stride_m", 2, unit="m"),
-        turn=w.number("turn_rad", 0.0, unit="rad"),
-        first_swing=w.choice("first_swing", ("left", "right"), "left"),
-        single_support=w.number("single_support_s", 0.8, unit="s", positive=True),
-        double_support=w.number("double_support_s", 0.2, unit="s", positive=True),
-        initial_double_support=w.number("initial_double_support_s", 1.0, unit="s", positive=True),
-    )
-    for key in ("single_support_s", "double_support_s", "initial_double_support_s"):
-        check_multiple(w.name(key), w.number(key, 1.0), timing.mpc_period, "the MPC period T")
-    w.finish()
-    return walk
-
-
-def _plan(t: Table, timing: Timing) -> PlanParams:
-    d = PlanParams()
-    phases = []
-    if t.has("walk") and t.has("phases"):
-        raise ScenarioError(t.name("walk"), "walk", "give either plan.walk or plan.phases")
-    if t.has("walk"):
-        walk = _walk(t.table("walk"), timing)
-        left = t.vector("left_foot", 3, d.left_foot, unit="m, m, rad")
-        right = t.vector("right_foot", 3, d.right_foot, unit="m, m, rad")
-        for duration, support, land in walk_phases(walk, left, right):
-            phases.append(Phase(duration=duration, support=support, land=land))
-    for p in t.tables("phases", required=not t.has("walk")):
-        support = p.choice("support", SUPPORTS)
-        land = p.vector("land", 3, unit="m, m, rad") if p.has("land") else None
-        phase = Phase(duration=p.number("duration_s", unit="s", positive=True), support=support)
-        if land is not None:
-            if support == "both":
-                raise ScenarioError(
-                    p.name("land"), list(land), "land is only for support left/right"
-                )
-            phase = replace(phase, land=land)
-        check_multiple(p.name("duration_s"), phase.duration, timing.mpc_period, "the MPC period T")
-        p.finish()
-        phases.append(phase)
-    if not phases:
-        raise ScenarioError(t.name("phases"), [], "expected at least one phase")
-    desired = []
-    for o in t.tables("desired"):
-        override = DesiredOverride(
-            start=o.number("start_s", unit="s", nonnegative=True),
-            cop=o.vector("cop_m", 2, unit="m") if o.has("cop_m") else None,
-            margin_boundary=o.vector("margin_boundary", 2) if o.has("margin_boundary") else None,
-        )
-        o.finish()
-        if (override.cop is None) == (override.margin_boundary is None):
-            raise ScenarioError(o.name("cop_m"), None, "give exactly one of cop_m, margin_boundary")
-        if override.margin_boundary is not None and not any(override.margin_boundary):
-            raise ScenarioError(
-                o.name("margin_boundary"), list(override.margin_boundary), "a non-zero direction"
-            )
-        desired.append(override)
-    out = PlanParams(
-        left_foot=t.vector("left_foot", 3, d.left_foot, unit="m, m, rad"),
-        right_foot=t.vector("right_foot", 3, d.right_foot, unit="m, m, rad"),
-        swing_height=t.number("swing_height_m", d.swing_height, unit="m", nonnegative=True),
-        load_ramp=t.number("load_ramp_s", d.load_ramp, unit="s", nonnegative=True),
-        phases=tuple(phases),
-        desired=tuple(sorted(desired, key=lambda o: o.start)),
-    )
-    t.finish()
-    return out
-
-
-def _disturbances(tables: list[Table]) -> tuple[DisturbancePhase, ...]:
-    out = []
-    for t in tables:
-        kind = t.choice("kind", DISTURBANCE_KINDS)
-        phase = DisturbancePhase(
-            start=t.number("start_s", unit="s", nonnegative=True),
-            end=t.number("end_s", unit="s", positive=True),
-            kind=kind,
-            force=t.vector("force_n", 2, unit="N") if t.has("force_n") else None,
-            v=t.vector("v_m", 2, unit="m") if t.has("v_m") else None,
-            scale=t.number("scale", 1.0, nonnegative=True) if kind != "constant" else 1.0,
-            seed=t.integer("seed", 0, minimum=0) if kind != "constant" else 0,
-        )
-        t.finish()
-        if kind == "constant" and (phase.force is None) == (phase.v is None):
-            raise ScenarioError(
-                t.name("kind"), kind, "a constant phase needs exactly one of force_n, v_m"
-            )
-        if kind != "constant" and (phase.force is not None or phase.v is not None):
-            raise ScenarioError(t.name("kind"), kind, "force_n / v_m are for constant phases only")
-        if phase.end <= phase.start:
-            raise ScenarioError(t.name("end_s"), phase.end, f"must be > start_s = {phase.start} s")
-        out.append(phase)
-    return tuple(out)
-
-
-def _plant(t: Table) -> PlantParams:
-    d = PlantParams()
-    out = PlantParams(
-        kind=t.choice("kind", PLANTS, d.kind),
-        divergence=t.number("divergence_m", d.divergence, unit="m", positive=True),
-        model=t.string("model", d.model),
-        friction=t.number("friction", d.friction, positive=True),
-        fall_base_height=t.number(
-            "fall_base_height_m", d.fall_base_height, unit="m", positive=True
-        ),
-        settle=t.number("settle_s", d.settle, unit="s", nonnegative=True),
-        model_error=t.boolean("model_error", d.model_error),
-        seed=t.integer("seed", d.seed, minimum=0),
-    )
-    t.finish()
-    return out
+# Every table of a scenario file, in the order of the reference (docs/scenarios.md).
+SECTIONS: tuple[Section, ...] = (
+    Section(
+        "",
+        Scenario,
+        "Top-level keys. Unknown keys are refused everywhere, with the list of known ones.",
+    ),
+    robot.SECTION,
+    timing.SECTION,
+    mpc.SECTION,
+    uncertainty_section.SECTION,
+    *plan.SECTIONS,
+    disturbance.SECTION,
+    plant.SECTION,
+)
 
 
 def parse_scenario(data: dict, name: str = "scenario", source: Path | None = None) -> Scenario:
     """Validate a scenario given as the dict of a parsed TOML file."""
+    check_nesting(data)
     top = Table(data, "")
-    timing = _timing(top.table("timing"))
+    name = top.read(replace(_spec("name"), default=name))
+    description = top.read(_spec("description"))
+    timing_table = top.table("timing")
+    timing_params = timing.read_timing(timing_table)
+    duration = top.read(_spec("duration"))
+    check_multiple("duration_s", duration, timing_params.mpc_period, "timing.mpc_period_s")
+    robot_params = robot.read_robot(top.table("robot"))
+    _check_preview(timing_table, timing_params, robot_params)
     scenario = Scenario(
-        name=top.string("name", name),
-        description=top.string("description"),
-        duration=top.number("duration_s", unit="s", positive=True),
-        robot=_robot(top.table("robot")),
-        timing=timing,
-        mpc=_mpc(top.table("mpc")),
-        uncertainty=_uncertainty(top.table("uncertainty")),
-        plan=_plan(top.table("plan", required=True), timing),
-        disturbances=_disturbances(top.tables("disturbance")),
-        plant=_plant(top.table("plant")),
+        name=name,
+        description=description,
+        duration=duration,
+        robot=robot_params,
+        timing=timing_params,
+        mpc=mpc.read_mpc(top.table("mpc")),
+        uncertainty=uncertainty_section.read_uncertainty(top.table("uncertainty")),
+        plan=plan.read_plan(top.table("plan", required=True), timing_params.mpc_period, duration),
+        disturbances=tuple(
+            disturbance.read_disturbance(t, timing_params.tau, duration)
+            for t in top.tables("disturbance")
+        ),
+        plant=plant.read_plant(top.table("plant")),
         source=source,
     )
     top.finish()
     return scenario
 
 
+def _spec(attribute: str) -> Spec:
+    return spec_of(Scenario, attribute)
+
+
+def _check_preview(t: Table, timing_params: Timing, robot_params: RobotParams) -> None:
+    """N·T ≤ PREVIEW_LIMIT / ω: the condensed MPC QP stays well conditioned (Timing.horizon)."""
+    omega = math.sqrt(robot_params.gravity / robot_params.com_height)
+    preview = timing_params.horizon * timing_params.mpc_period
+    if omega * preview > PREVIEW_LIMIT:
+        raise ScenarioError(
+            t.name("horizon"),
+            timing_params.horizon,
+            f"the preview N·T = {preview:g} s must be <= 12/ω = {PREVIEW_LIMIT / omega:.2f} s "
+            f"(ω = {omega:.3f} 1/s; the condensed QP's conditioning grows like e^(2ωNT))",
+        )
+
+
+def check_nesting(data: Any, limit: int = NESTING_LIMIT) -> None:
+    """Refuse tables/arrays nested deeper than ``limit``, naming the first too deep (iterative:
+    no recursion however deep the input)."""
+    stack: list[tuple[Any, tuple, int]] = [(data, (), 0)]
+    while stack:
+        node, where, depth = stack.pop()
+        if depth > limit:
+            raise ScenarioError(
+                path_name(where) or "scenario", None, f"nested deeper than {limit} levels"
+            )
+        if isinstance(node, dict):
+            stack.extend((v, (*where, str(k)), depth + 1) for k, v in node.items())
+        elif isinstance(node, list):
+            stack.extend((v, (*where, i), depth + 1) for i, v in enumerate(node))
+
+
 def read_scenario_data(path: str | Path) -> dict:
-    """The parsed TOML of a scenario file, not yet validated."""
+    """The parsed TOML of a scenario file, not yet validated: a regular file, at most
+    FILE_SIZE_LIMIT bytes, UTF-8, valid TOML, not nested beyond NESTING_LIMIT."""
     path = Path(path)
+    label = path.name or str(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        info = os.stat(path)
+    except (OSError, ValueError) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise ScenarioError("scenario", str(path), f"a readable file ({reason})") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise ScenarioError("scenario", str(path), "a regular file (not a directory, pipe, device)")
+    if info.st_size > FILE_SIZE_LIMIT:
+        raise ScenarioError(
+            "scenario", str(path), f"a file of at most {FILE_SIZE_LIMIT} bytes ({info.st_size})"
+        )
+    try:
+        with open(path, "rb") as f:
+            raw = f.read(FILE_SIZE_LIMIT + 1)
     except OSError as exc:
         raise ScenarioError("scenario", str(path), f"a readable file ({exc.strerror})") from None
     try:
-        return tomllib.loads(text)
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(
+            label,
+            None,
+            f"expected UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start} is not)",
+        ) from None
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(path.name, "TOML", f"valid TOML ({exc})") from None
+        raise ScenarioError(label, "TOML", f"valid TOML ({exc})") from None
+    except RecursionError:
+        raise ScenarioError(
+            label, None, f"arrays or inline tables nested deeper than {NESTING_LIMIT} levels"
+        ) from None
+    check_nesting(data)
+    return data
 
 
-def load_scenario(path: str | Path, overrides: Iterable[tuple[OverridePath, Any]] = ()) -> Scenario:
+def load_scenario(
+    path: str | Path,
+    overrides: Iterable[tuple[OverridePath, Any]] = (),
+    *,
+    seed: int | None = None,
+) -> Scenario:
     """Read and validate a scenario file, with ``overrides`` (see
-    :mod:`humanoid_rmpc.scenario.overrides`) applied first; every problem is a one-line
+    :mod:`humanoid_rmpc.scenario.overrides`) applied first and then ``seed`` (every random
+    disturbance phase i gets seed + i, the plant seed + 0); every problem is a one-line
     :class:`ScenarioError`."""
     path = Path(path)
     data = apply_overrides(read_scenario_data(path), overrides)
+    if seed is not None:
+        data = apply_overrides(data, seed_overrides(data, seed))
     return parse_scenario(data, name=path.stem, source=path)

@@ -9,22 +9,75 @@ other. Forward, lateral, diagonal and turning walks are all one stride and turn 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from humanoid_rmpc.scenario.spec import choice, integer, number, vector
+
 OTHER = {"left": "right", "right": "left"}
+PHASE_WHY = "a humanoid's step phases last tenths of a second; 10 s is standing still"
 
 
 @dataclass(frozen=True)
 class WalkParams:
-    steps: int  # number of strides (a closing step is added)
-    stride: tuple[float, float]  # [m] body displacement per step, (forward, left) in its frame
-    turn: float  # [rad] body yaw change per step
-    first_swing: str  # "left" | "right"
-    single_support: float  # [s]
-    double_support: float  # [s]
-    initial_double_support: float  # [s]
+    steps: int = integer(
+        "steps",
+        low=1,
+        high=1000,
+        meaning="number of strides (a closing step that brings the feet together is added)",
+        why="a run lasts at most 600 s",
+    )
+    stride: tuple[float, float] = vector(
+        "stride_m",
+        2,
+        unit="m",
+        low=-1.0,
+        high=1.0,
+        meaning="body displacement per step, (forward, left) in the body's frame",
+        why="beyond a humanoid's leg length",
+    )
+    turn: float = number(
+        "turn_rad",
+        0.0,
+        unit="rad",
+        low=-math.pi / 2,
+        high=math.pi / 2,
+        meaning="body yaw change per step",
+    )
+    first_swing: str = choice(
+        "first_swing", ("left", "right"), "left", meaning="the foot of the first step"
+    )
+    single_support: float = number(
+        "single_support_s",
+        0.8,
+        unit="s",
+        low=0.0,
+        high=10.0,
+        low_open=True,
+        meaning="duration of each step's single support, a multiple of T",
+        why=PHASE_WHY,
+    )
+    double_support: float = number(
+        "double_support_s",
+        0.2,
+        unit="s",
+        low=0.0,
+        high=10.0,
+        low_open=True,
+        meaning="duration of each double support between steps, a multiple of T",
+        why=PHASE_WHY,
+    )
+    initial_double_support: float = number(
+        "initial_double_support_s",
+        1.0,
+        unit="s",
+        low=0.0,
+        high=60.0,
+        low_open=True,
+        meaning="double support before the first step, a multiple of T",
+    )
 
 
 def walk_phases(walk: WalkParams, left_foot, right_foot) -> list[tuple[float, str, tuple | None]]:

@@ -1,0 +1,80 @@
+"""``[plant]``: the LIPM of (7) or the full body in MuJoCo, and what counts as a fall."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from humanoid_rmpc.scenario.fields import Table
+from humanoid_rmpc.scenario.spec import Section, boolean, choice, integer, number
+from humanoid_rmpc.scenario.spec import string as string_field
+
+PLANTS = ("lipm", "humanoid")
+
+
+@dataclass(frozen=True)
+class PlantParams:
+    kind: str = choice("kind", PLANTS, "lipm", meaning="the point-mass LIPM (7) or the full body")
+    divergence: float = number(
+        "divergence_m",
+        0.5,
+        unit="m",
+        low=0.0,
+        high=10.0,
+        low_open=True,
+        meaning="LIPM: the run stops when the capture point is this far outside the support "
+        "polygon; the failure (diverged) is reported from the tick the CP left it",
+    )
+    model: str = string_field(
+        "model",
+        "models/hrp2_like/scene.xml",
+        meaning="full body: the MJCF scene, relative to the working directory or the repository",
+    )
+    friction: float = number(
+        "friction",
+        0.7,
+        low=0.05,
+        high=2.0,
+        meaning="full body: μ of the whole-body QP's friction cones [-]",
+        why="from ice (~0.05) to rubber on concrete (~1) and beyond",
+    )
+    fall_base_height: float = number(
+        "fall_base_height_m",
+        0.45,
+        unit="m",
+        low=0.0,
+        high=3.0,
+        low_open=True,
+        meaning="full body: the base (pelvis) below this height is a fall (standing: 0.72 m)",
+    )
+    settle: float = number(
+        "settle_s",
+        0.5,
+        unit="s",
+        low=0.0,
+        high=10.0,
+        meaning="full body: stand under the whole-body QP this long before the clock starts",
+    )
+    model_error: bool = boolean(
+        "model_error",
+        False,
+        meaning="LIPM: realise a CoP error drawn uniformly in 𝒩 every τ",
+    )
+    seed: int = integer("seed", 0, low=0, meaning="LIPM: seed of the model-error draws")
+
+
+SECTION = Section(
+    "plant",
+    PlantParams,
+    "A run fails (exit 1) when the plant falls: on the full body the base below "
+    "fall_base_height_m or a body other than a sole touching the ground, or MuJoCo reporting an "
+    "unstable simulation (bad qacc, qpos or qvel: it resets itself); on the LIPM the capture "
+    "point leaving the hull of the current and every later support polygon — with the CoP "
+    "inside 𝒫 it cannot come back, only a push could bring it back — reported as diverged with "
+    "the time it left (the run goes on until divergence_m, for the figure).",
+)
+
+
+def read_plant(t: Table) -> PlantParams:
+    out = PlantParams(**t.section(PlantParams))
+    t.finish()
+    return out
