@@ -144,7 +144,7 @@ def test_model_error_in_the_tube_keeps_the_cop_in_P(scenario_data, scheme):
     result, summary = _run(scenario_data, "paper_s2_uncertainty", scheme, with_error)
     assert summary["completed"] and summary["cop_min_margin_m"] >= -COP_TOL
     assert summary["tube_max_gauge"] <= 1 + 1e-9
-    _, naive = _run(scenario_data, "paper_s2_uncertainty", scheme, lambda d: with_error(d, False))
-    assert naive["tube_max_gauge"] > 1.0
+    naive, _ = _run(scenario_data, "paper_s2_uncertainty", scheme, lambda d: with_error(d, False))
+    assert naive.log["tube_gauge"].max() > 1.0  # (∞ when δ leaves the flat Z of W on x)
     b, _ = _run(scenario_data, "paper_s2_uncertainty", scheme, with_error, closed_form=False)
     np.testing.assert_allclose(b.log["cop"], result.log["cop"], atol=1e-12)

@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from humanoid_rmpc.app.feasibility import empty_margin_error
 from humanoid_rmpc.control.mpc import MpcWeights, RobustMpc
 from humanoid_rmpc.errors import EmptySetError, ScenarioError
 from humanoid_rmpc.plan.footsteps import FootstepPlan
@@ -24,6 +25,9 @@ from humanoid_rmpc.theory.margins import (
     uncertainty_box,
 )
 from humanoid_rmpc.theory.sets import Polytope
+
+# [m] a margin_boundary p_d lies on the boundary of 𝒫 ⊖ 𝒩 ⊖ KZ up to rounding
+INITIAL_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -60,25 +64,34 @@ def build_setup(scenario: Scenario) -> ControllerSetup:
         try:
             tightened.append(margins.tighten(polygon))
         except EmptySetError:
-            u = scenario.uncertainty
-            field, value = (
-                ("uncertainty.push_max_n", u.push_max)
-                if u.push_max is not None
-                else ("uncertainty.w_y_m", [list(u.w_x), list(u.w_y)])
-            )
             limit = max_push(polygon, robot.mass, omega, scenario.timing.tau)
-            raise ScenarioError(
-                field,
-                value,
-                f"W too large: 𝒫 ⊖ 𝒩 ⊖ KZ (19) is empty for the support polygon of plan phase "
-                f"{i}; W must fit in W_max = −e^(−ωτ)𝒫 (26), i.e. pushes up to {limit:.1f} N",
-            ) from None
+            raise empty_margin_error(scenario, omega, polygon, i, limit) from None
     if any(o.margin_boundary is not None for o in scenario.plan.desired):
         plan = FootstepPlan(
             resolve_desired(scenario.plan, plan, tightened), robot.foot_length, robot.foot_width
         )
+    _check_initial_desired(scenario, plan, tightened[0])
     push_limit = min(max_push(p, robot.mass, omega, scenario.timing.tau) for p in plan.polygons())
     return ControllerSetup(scenario, omega, margins, plan, tuple(tightened), push_limit)
+
+
+def _check_initial_desired(scenario: Scenario, plan: FootstepPlan, tightened: Polytope) -> None:
+    """p_d at t = 0 must lie in 𝒫 ⊖ 𝒩 ⊖ KZ of the first phase: the LIPM starts at rest above it,
+    and from outside that set (19) and (29) cannot both hold from the first period on."""
+    desired = plan.desired_cop(0.0)
+    outside = -float(tightened.signed_distance(desired))
+    if outside > INITIAL_TOLERANCE:
+        first = [i for i, o in enumerate(scenario.plan.desired) if o.start == 0.0]
+        field = "plan.desired"  # no override at t = 0: the first support's centre
+        if first:
+            key = "cop_m" if scenario.plan.desired[first[-1]].cop is not None else "margin_boundary"
+            field = f"plan.desired[{first[-1]}].{key}"
+        raise ScenarioError(
+            field,
+            [round(float(v), 6) for v in desired],
+            f"the desired CoP at t = 0 must lie in 𝒫 ⊖ 𝒩 ⊖ KZ of the first phase "
+            f"({outside * 1e3:.1f} mm outside)",
+        )
 
 
 def resolve_desired(

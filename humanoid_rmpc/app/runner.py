@@ -7,6 +7,13 @@ plan's contact targets and the push f(k) to the plant; advance the reference by 
 The LIPM plant evolves a whole MPC period in closed form (``LipmPlant.run_period``); any other
 plant is stepped tick by tick. Both paths log the same quantities, and a test checks that they
 agree on the LIPM.
+
+A run ends at its duration, or fails: the plant falls, the MPC fails, the simulation itself fails
+(a plant's measurement says so: MuJoCo blew up), or — on the LIPM — the capture point diverges:
+once it is outside the hull of the current and every later support polygon, ξ̇ = ω(ξ − p) with p
+in that hull drives it further out, so no CoP can bring it back (only a push could). That is
+reported as diverged at the tick it left; the run goes on until the plant's fall criterion
+(``plant.divergence_m``) so that the figure shows the divergence.
 """
 
 from __future__ import annotations
@@ -28,6 +35,7 @@ from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.sim.disturbance import DisturbanceSchedule
 from humanoid_rmpc.sim.lipm_plant import LipmPlant
 from humanoid_rmpc.sim.plant import Measurement, Plant, TickCommand
+from humanoid_rmpc.theory.sets import Polytope
 
 # Per-tick series of a run's log, with their shapes per tick.
 TICK_SERIES = {
@@ -47,16 +55,32 @@ TICK_SERIES = {
 }
 
 
+# [m] the LIPM's CP may sit on the edge of the hull (a worst-case v puts the CoP exactly on the
+# edge of 𝒫); only beyond the MPC's QP tolerance it has left (app.summary.COP_TOLERANCE).
+CP_TOLERANCE = 1e-6
+
+
 @dataclass(frozen=True)
 class RunResult:
     setup: ControllerSetup
     log: dict[str, np.ndarray]  # TICK_SERIES, mpc_* per MPC period, and plant extras
-    completed: bool  # ran the whole duration
+    completed: bool  # ran the whole duration and did not fail
     fell: bool
     fall_time: float | None  # [s]
     stop_reason: str
     wall_time: float  # [s]
     mpc_inputs: tuple = ()  # every period's MpcInput, when run(..., keep_mpc_inputs=True)
+    diverged_time: float | None = None  # [s] LIPM: the capture point left for good (see above)
+    failure: str | None = None  # the simulation itself failed (MuJoCo blew up), from the plant
+
+
+def reachable_hulls(polygons: list[Polytope]) -> list[Polytope]:
+    """Per plan phase i, the convex hull of the support polygons of phases i, i+1, …: every CoP
+    the plan allows from phase i on lies in it."""
+    out = [polygons[-1]]
+    for polygon in reversed(polygons[:-1]):
+        out.append(Polytope.from_vertices(np.vstack([polygon.vertices(), out[-1].vertices()])))
+    return out[::-1]
 
 
 def make_plant(setup: ControllerSetup) -> Plant:
@@ -107,6 +131,9 @@ class _Loop:
             s.timing.mpc_period,
         )
         self.blocks: list[dict[str, np.ndarray]] = []
+        self.failure: str | None = None  # the plant's, when its simulation failed
+        self.diverged_time: float | None = None  # [s]
+        self._hulls = reachable_hulls(setup.plan.polygons()) if s.plant.kind == "lipm" else None
 
     def tick_by_tick(self, x: np.ndarray, first: int, last: int, phase: int):
         """Step the plant one tick at a time; returns (x, fell, fall_time)."""
@@ -129,13 +156,17 @@ class _Loop:
                 support=support,
             )
             push = self.schedule.force(k)
-            rows["reference"].append(tracker.reference.copy())
+            reference = tracker.reference.copy()
+            measurement = self.plant.step(command, push)
+            if measurement.failure is not None:  # the tick's outcome is unknown: not logged
+                self.failure = measurement.failure
+                break
+            rows["reference"].append(reference)
             rows["time"].append(t)
             rows["com"].append(x[:, 0].copy())
             rows["com_velocity"].append(x[:, 1].copy())
             rows["cop_command"].append(cop)
             rows["push"].append(push)
-            measurement = self.plant.step(command, push)
             applied = measurement.cop
             rows["cop"].append(applied if applied is not None else np.full(2, np.nan))
             if record is not None:
@@ -145,8 +176,9 @@ class _Loop:
             x = _state(measurement)
             if measurement.fell:
                 break
-        self._finish_block(rows, phase)
-        fell = measurement is not None and measurement.fell
+        if rows["time"]:
+            self._finish_block(rows, phase)
+        fell = measurement is not None and measurement.fell and self.failure is None
         return x, fell, measurement.time if fell else None
 
     def closed_form(self, x: np.ndarray, first: int, last: int, phase: int):
@@ -190,6 +222,12 @@ class _Loop:
         errors = np.stack([com - ref[:, :, 0], vel - ref[:, :, 1]], axis=-1)
         block["tube_gauge"] = setup.margins.tube_gauges(errors)
         block["phase"] = np.full(n, phase)
+        if self._hulls is not None:
+            cp_margin = self._hulls[phase].signed_distance(block["capture_point"])
+            block["capture_point_margin"] = cp_margin  # [m] > 0 inside the reachable hull
+            out = np.flatnonzero(cp_margin < -CP_TOLERANCE)
+            if self.diverged_time is None and out.size:
+                self.diverged_time = float(block["time"][out[0]])
         self.blocks.append(block)
 
     def log(self, mpc: dict[str, list]) -> dict[str, np.ndarray]:
@@ -263,12 +301,21 @@ def run(
         x, fell, fall_time = step(x, first, last, phase)
         if progress is not None:
             progress(last, n_ticks)
+        if loop.failure is not None:
+            stop = loop.failure
+            break
         if fell:
             stop = f"fell at t = {fall_time:.3f} s"
             break
     wall = time.perf_counter() - start
     log = loop.log(mpc_log)
     log["mpc_failed"] = np.isnan(log["mpc_solve_us"])
+    if loop.diverged_time is not None:
+        left = (
+            f"diverged at t = {loop.diverged_time:.3f} s: the capture point left the support "
+            "polygon (with the CoP inside it, it cannot come back)"
+        )
+        stop = left if stop == "completed" else f"{left}; {stop}"
     return RunResult(
         setup=setup,
         log=log,
@@ -278,4 +325,6 @@ def run(
         stop_reason=stop,
         wall_time=wall,
         mpc_inputs=tuple(kept),
+        diverged_time=loop.diverged_time,
+        failure=loop.failure,
     )

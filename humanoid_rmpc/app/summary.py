@@ -1,7 +1,11 @@
 """The summary JSON of a run and the exit code derived from it.
 
 Exit codes: 0 the run completed and the CoP never left the support polygon; 1 it failed (fell,
-diverged, the CoP left 𝒫 beyond the plant's contact tolerance, or the MPC failed); 2 bad input.
+diverged, the CoP left 𝒫 beyond the plant's contact tolerance, the MPC failed, or the simulation
+blew up); 2 bad input.
+
+The summary is strict JSON: a quantity that does not exist or is not finite is ``null``, never
+``NaN`` or ``Infinity`` (the README says what null means for each key).
 """
 
 from __future__ import annotations
@@ -51,6 +55,8 @@ def summarize(result: RunResult) -> dict:
         "completed": bool(result.completed),
         "fell": bool(result.fell),
         "fall_time_s": result.fall_time,
+        "diverged": result.diverged_time is not None,
+        "diverged_time_s": result.diverged_time,
         "stop_reason": result.stop_reason,
         "cop_min_margin_m": margin,
         "cop_inside": bool(margin is not None and margin >= -COP_TOLERANCE[s.plant.kind]),
@@ -78,11 +84,27 @@ def summarize(result: RunResult) -> dict:
             summary[key] = _stats(log[key])
     if "wbc_failed_solves" in log and log["wbc_failed_solves"].size:
         summary["wbc_failures"] = int(log["wbc_failed_solves"][-1])
-    return summary
+    return strict(summary)
+
+
+def strict(value):
+    """``value`` with every non-finite float (NaN, ±inf) replaced by None, recursively."""
+    if isinstance(value, dict):
+        return {k: strict(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [strict(v) for v in value]
+    if isinstance(value, float | np.floating):
+        return float(value) if np.isfinite(value) else None
+    return value
 
 
 def exit_code(summary: dict) -> int:
-    ok = summary["completed"] and not summary["fell"] and summary["cop_inside"]
+    ok = (
+        summary["completed"]
+        and not summary["fell"]
+        and not summary.get("diverged", False)
+        and summary["cop_inside"]
+    )
     return 0 if ok else 1
 
 
@@ -93,7 +115,7 @@ def write_json_atomic(path: Path, data: dict) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(data, f, indent=2)
+            json.dump(data, f, indent=2, allow_nan=False)
             f.write("\n")
         umask = os.umask(0)
         os.umask(umask)

@@ -57,15 +57,20 @@ class DaqpBackend:
         upper = np.minimum(u, INF)
         t0 = time.perf_counter()
         if self._model is None:
-            self._model = self._daqp.Model()
-            self._model.setup(H, g, C, upper, lower, self._sense)
+            model = self._daqp.Model()
+            flag, _ = model.setup(H, g, C, upper, lower, self._sense)
+            if flag < 0:  # e.g. a Hessian that is not numerically positive definite
+                raise SolverError("DAQP setup failed", f"exitflag {flag}", (H, g, C, l, u))
+            self._model = model
         else:
             update = {"f": g, "bupper": upper, "blower": lower}
             if C is not self._C:
                 update["A"] = C
             if H is not self._H:
                 update["H"] = H
-            self._model.update(**update)
+            flag = self._model.update(**update)
+            if flag is not None and flag < 0:
+                raise SolverError("DAQP update failed", f"exitflag {flag}", (H, g, C, l, u))
         self._H, self._C = H, C
         z, _, flag, info = self._model.solve()
         elapsed = (time.perf_counter() - t0) * 1e6

@@ -11,7 +11,16 @@ evaluated once; the measurement and the next tick's QP both use that evaluation.
 Measured CoP: from MuJoCo's contact forces of the last MuJoCo step of the tick
 (:func:`humanoid_rmpc.robot.contact.measured_cop`). A fall (latched): the base below
 ``fall_base_height``, or a robot geom other than a sole touching the ground.
-A failed QP is logged, counted in :attr:`HumanoidPlant.stats` and the previous torques are held.
+A failed QP is counted in :attr:`HumanoidPlant.stats` and the previous torques are held; the
+first failure of a run is logged as a warning, later ones at debug level (the count is in the
+summary).
+
+Blow-up. MuJoCo flags a diverging simulation with warnings (NaN, Inf or huge qacc, qpos or qvel;
+a full contact or constraint buffer; bad controls) and resets the state itself after the first
+three. Their counters are checked after every MuJoCo step: the tick stops there and its
+measurement carries the failure and the time of that step, so the run stops with it instead of
+reading the reset state (which looked like a fall at t ≈ 0). MuJoCo's own warning text goes to
+this module's logger at debug level, not to ``MUJOCO_LOG.TXT``.
 
 Touchdown. The swing sole is aimed slightly below its target as it lands
 (``WbcConfig.landing_depth``), so it meets the floor a few ms before the planned touchdown. Once
@@ -26,7 +35,7 @@ contact slammed it down: tens of mm of CoP error for that tick.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -40,6 +49,25 @@ from humanoid_rmpc.robot.model import RobotModel
 from humanoid_rmpc.sim.plant import Measurement, TickCommand
 
 log = logging.getLogger(__name__)
+
+# MuJoCo warnings that mean the simulation is no longer the model's (INERTIA is a model check).
+BLOW_UP_WARNINGS = {
+    mujoco.mjtWarning.mjWARN_BADQACC: "NaN, Inf or huge acceleration (bad qacc)",
+    mujoco.mjtWarning.mjWARN_BADQVEL: "NaN, Inf or huge velocity (bad qvel)",
+    mujoco.mjtWarning.mjWARN_BADQPOS: "NaN, Inf or huge position (bad qpos)",
+    mujoco.mjtWarning.mjWARN_BADCTRL: "NaN, Inf or huge control (bad ctrl)",
+    mujoco.mjtWarning.mjWARN_CONTACTFULL: "contact buffer full",
+    mujoco.mjtWarning.mjWARN_CNSTRFULL: "constraint buffer full",
+}
+RESETTING = {
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+}
+
+
+def _mujoco_warning(text: str) -> None:
+    log.debug("MuJoCo: %s", text)
 
 
 @dataclass(frozen=True)
@@ -65,6 +93,7 @@ class PlantStats:
     qp_iterations: int = 0  # total ProxSuite iterations
     max_qp_iterations: int = 0
     last_failure: str = ""
+    first_failure_time: float | None = None  # [s] of the first failed QP
     held_touchdowns: int = 0  # ticks a landing sole was held on the floor before its touchdown
 
 
@@ -116,6 +145,10 @@ class HumanoidPlant:
         self._push = np.zeros(3)
         self._zero3 = np.zeros(3)
         self._fell = False
+        mujoco.set_mju_user_warning(_mujoco_warning)
+        self._warnings = [(w, self.data.warning[int(w)]) for w in BLOW_UP_WARNINGS]
+        self._warning_counts = [0] * len(self._warnings)
+        self.blow_up: str | None = None  # what MuJoCo reported, once the simulation blew up
         self.reset(robot.stand_qpos if initial_qpos is None else initial_qpos)
 
     # ---- state -------------------------------------------------------------------------------
@@ -129,6 +162,8 @@ class HumanoidPlant:
             d.qvel[:] = qvel
         mujoco.mj_forward(m, d)
         self._fell = False
+        self.blow_up = None
+        self._warning_counts = [stat.number for _, stat in self._warnings]
         self.stats = PlantStats()
         self._torques[:] = 0.0
         self._measurement = self._read()
@@ -154,15 +189,34 @@ class HumanoidPlant:
         self._apply_torques(command)
         self._push[:2] = push_force  # [N]
         pushed = bool(np.any(self._push[:2]))
-        for _ in range(self.substeps):
+        start = self.stats.ticks * self.substeps * self.dt  # [s] (d.time resets on a blow-up)
+        for i in range(self.substeps):
             if pushed:
                 self.apply_push()
             mujoco.mj_step(m, d)
+            if self._warned(start + (i + 1) * self.dt):
+                break
         if pushed:
             d.qfrc_applied[:] = 0.0
         self.stats.ticks += 1
+        if self.blow_up is not None:
+            self._measurement = replace(self._measurement, failure=self.blow_up)
+            return self._measurement
         self._measurement = self._read()
         return self._measurement
+
+    def _warned(self, t: float) -> bool:
+        """Whether a MuJoCo step that ended at time t [s] raised a blow-up warning (which sets
+        :attr:`blow_up`)."""
+        for k, (kind, stat) in enumerate(self._warnings):
+            if stat.number != self._warning_counts[k]:
+                self._warning_counts[k] = stat.number
+                what = f"{BLOW_UP_WARNINGS[kind]} at dof {stat.lastinfo}"
+                if kind in RESETTING:
+                    what += "; MuJoCo reset the state"
+                self.blow_up = f"simulation blew up at t = {t:.3f} s (MuJoCo: {what})"
+                return True
+        return False
 
     def apply_push(self) -> None:
         """qfrc_applied ← the generalised force of the push at the current whole-body CoM."""
@@ -207,7 +261,16 @@ class HumanoidPlant:
         except SolverError as err:
             self.stats.failed_solves += 1
             self.stats.last_failure = str(err)
-            log.warning("t = %.3f s: %s; holding the previous torques", self.data.time, err)
+            if self.stats.failed_solves == 1:
+                self.stats.first_failure_time = float(self.data.time)
+                log.warning(
+                    "t = %.3f s: %s; holding the previous torques (later failures are only "
+                    "counted)",
+                    self.data.time,
+                    err,
+                )
+            else:
+                log.debug("t = %.3f s: %s; holding the previous torques", self.data.time, err)
         else:
             self.last_solution = sol
             self.stats.qp_iterations += sol.iterations

@@ -26,6 +26,7 @@ class Measurement:
     com_velocity: np.ndarray  # (3,) [m/s]
     cop: np.ndarray | None  # (2,) measured CoP [m]; None when no foot touches the ground
     fell: bool  # base too low or a non-foot body on the ground (humanoid); divergence (LIPM)
+    failure: str | None = None  # the simulation itself failed (e.g. MuJoCo blew up): why, when
 
 
 @dataclass(frozen=True)
