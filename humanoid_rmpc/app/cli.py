@@ -1,18 +1,29 @@
-"""Command line: ``humanoid-rmpc run SCENARIO.toml`` and ``humanoid-rmpc margins [SCENARIO.toml]``.
+"""Command line: ``humanoid-rmpc run SCENARIO``, ``margins``, ``model-error``, ``list``, ``fields``.
 
-Bad input (a malformed scenario, an unknown key, an inconsistent rate, a W the theory cannot
-handle, a bad option) prints one line naming the field and exits with code 2, writing nothing.
+SCENARIO is a file or the name of a shipped scenario. Bad input (a malformed scenario, an unknown
+key, an inconsistent rate, a W the theory cannot handle, a bad option or output path) prints one
+line naming the field and exits with code 2, writing nothing. A run that fails (falls, diverges,
+the CoP leaves 𝒫, the MPC or the simulation fails) exits with code 1.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from humanoid_rmpc import __version__
+from humanoid_rmpc.app.cli_scenario import (
+    REFERENCE_COMMANDS,
+    add_override_options,
+    add_reference_commands,
+    add_scenario_argument,
+    scenario_from_args,
+)
 from humanoid_rmpc.errors import HumanoidRmpcError, ScenarioError
 
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "paper_s1_shift.toml"
@@ -25,42 +36,50 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="humanoid-rmpc", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"humanoid-rmpc {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="simulate a scenario")
-    run.add_argument("scenario", type=Path)
+    add_scenario_argument(run)
+    add_override_options(run)
     run.add_argument("--scheme", help="ol | cl | rcl (overrides the file)")
     run.add_argument("--plant", help="lipm | humanoid (overrides the file)")
     run.add_argument("--summary", type=Path, help="write the summary JSON here")
     run.add_argument("--plot", type=Path, help="write the paper-style figure (PNG) here")
     run.add_argument("--rrd", type=Path, help="write a Rerun recording here")
     run.add_argument("--snapshot", type=Path, help="render frames of a full-body run (PNG) here")
-    run.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
+    run.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no progress bar, no summary on stdout, no whole-body QP warnings",
+    )
     margins = sub.add_parser("margins", help="print k, KZ, W_max, f_max and the tightened polygon")
-    margins.add_argument("scenario", type=Path, nargs="?", default=DEFAULT_SCENARIO)
+    add_scenario_argument(margins, nargs="?")
+    margins.set_defaults(scenario=str(DEFAULT_SCENARIO))
     error = sub.add_parser("model-error", help="measure the model error 𝒩 of runs")
-    error.add_argument("scenarios", type=Path, nargs="+")
+    error.add_argument("scenarios", nargs="+", help="scenario files or shipped names")
     error.add_argument("--scheme", help="ol | cl | rcl (overrides the files)")
     error.add_argument("--plant", default="humanoid", help="lipm | humanoid (default humanoid)")
+    add_reference_commands(sub)
     return parser
 
 
-def _check_output(path: Path | None, option: str, suffixes: tuple[str, ...]) -> None:
-    if path is None:
-        return
-    if path.suffix.lower() not in suffixes:
-        raise ScenarioError(
-            option, str(path), f"expected a file name ending in {'/'.join(suffixes)}"
-        )
-    if path.exists() and path.is_dir():
-        raise ScenarioError(option, str(path), "expected a file path, not a directory")
+def _outputs(args: argparse.Namespace) -> dict[str, tuple[Path | None, tuple[str, ...]]]:
+    """Every output option of ``run``: (path, accepted suffixes), checked before the run."""
+    return {
+        "--summary": (args.summary, (".json",)),
+        "--plot": (args.plot, (".png",)),
+        "--rrd": (args.rrd, (".rrd",)),
+        "--snapshot": (args.snapshot, (".png",)),
+    }
 
 
 def _margins(args: argparse.Namespace) -> int:
     from humanoid_rmpc.app.controller import build_setup
+    from humanoid_rmpc.scenario.library import resolve
     from humanoid_rmpc.scenario.schema import load_scenario
     from humanoid_rmpc.theory.margins import max_uncertainty
 
-    setup = build_setup(load_scenario(args.scenario))
+    setup = build_setup(load_scenario(resolve(args.scenario)))
     s, m = setup.scenario, setup.margins
     kz = m.control_margin()
     ey = np.array([0.0, 1.0])
@@ -85,10 +104,11 @@ def _model_error(args: argparse.Namespace) -> int:
     from humanoid_rmpc.app.controller import build_setup
     from humanoid_rmpc.app.model_error import measure
     from humanoid_rmpc.app.runner import run
+    from humanoid_rmpc.scenario.library import resolve
     from humanoid_rmpc.scenario.schema import load_scenario
 
     setups = [
-        build_setup(load_scenario(path).with_overrides(args.scheme, args.plant))
+        build_setup(load_scenario(resolve(path)).with_overrides(args.scheme, args.plant))
         for path in args.scenarios
     ]
     hull = None
@@ -121,24 +141,30 @@ def _model_error(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from humanoid_rmpc.app.controller import build_setup
+    from humanoid_rmpc.app.outputs import check_outputs
     from humanoid_rmpc.app.progress import progress_bar
     from humanoid_rmpc.app.runner import run
     from humanoid_rmpc.app.summary import exit_code, summarize, write_json_atomic
-    from humanoid_rmpc.scenario.schema import load_scenario
 
-    _check_output(args.summary, "--summary", (".json",))
-    _check_output(args.plot, "--plot", (".png",))
-    _check_output(args.rrd, "--rrd", (".rrd",))
-    _check_output(args.snapshot, "--snapshot", (".png",))
+    check_outputs(_outputs(args))
     if args.snapshot is not None:
         import os
 
         os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported
-    scenario = load_scenario(args.scenario).with_overrides(args.scheme, args.plant)
+    scenario = scenario_from_args(args)
+    if args.snapshot is not None:
+        from humanoid_rmpc.app.snapshot import check_offscreen
+
+        if scenario.plant.kind != "humanoid":
+            raise ScenarioError(
+                "--snapshot", str(args.snapshot), "a full-body run (--plant humanoid)"
+            )
+        check_offscreen()
     setup = build_setup(scenario)
     with progress_bar(scenario.duration, enabled=not args.quiet) as progress:
         result = run(setup, progress=progress)
     summary = summarize(result)
+    _report_wbc_failures(summary, args.quiet)
     if args.plot is not None:
         from humanoid_rmpc.app.plot import plot_run
 
@@ -160,6 +186,15 @@ def _run(args: argparse.Namespace) -> int:
         print(json.dumps(summary, indent=2))
         print(_verdict(summary, args))
     return exit_code(summary)
+
+
+def _report_wbc_failures(summary: dict, quiet: bool) -> None:
+    """After the first failed whole-body QP's warning, the count of the rest (not with --quiet)."""
+    count = summary.get("wbc_failures", 0)
+    if count > 1 and not quiet:
+        logging.getLogger("humanoid_rmpc").warning(
+            "%d whole-body QPs failed in this run; the previous torques were held each time", count
+        )
 
 
 def _verdict(summary: dict, args: argparse.Namespace) -> str:
@@ -184,16 +219,28 @@ def _verdict(summary: dict, args: argparse.Namespace) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exc:  # --help, --version, a usage error (one line, code 2)
+        return exc.code if isinstance(exc.code, int) else 2
+    quiet = getattr(args, "quiet", False)
+    package_log = logging.getLogger("humanoid_rmpc")
+    level = package_log.level
+    if quiet:
+        package_log.setLevel(logging.ERROR)  # --quiet: no whole-body QP warnings either
     try:
         if args.command == "margins":
             return _margins(args)
         if args.command == "model-error":
             return _model_error(args)
+        if args.command in REFERENCE_COMMANDS:
+            return REFERENCE_COMMANDS[args.command](args)
         return _run(args)
     except HumanoidRmpcError as exc:
         print(f"humanoid-rmpc: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        package_log.setLevel(level)
 
 
 if __name__ == "__main__":

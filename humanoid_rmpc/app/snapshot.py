@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from humanoid_rmpc.app.runner import RunResult
-from humanoid_rmpc.errors import HumanoidRmpcError
+from humanoid_rmpc.errors import HumanoidRmpcError, ScenarioError
 
 PUSH_SCALE = 0.01  # [m/N]
 COLOURS = {
@@ -79,6 +79,23 @@ def _overlay(scene, result: RunResult, k: int) -> None:
         height = setup.scenario.robot.com_height
         start = np.array([*com, height]) - np.array([*push, 0.0]) * PUSH_SCALE
         _segment(scene, mujoco.mjtGeom.mjGEOM_ARROW, 0.01, start, [*com, height], COLOURS["push"])
+
+
+def check_offscreen() -> None:
+    """Raise the one-line error of a missing offscreen OpenGL now, before a run (the CLI calls
+    it so that no output is written when the snapshot cannot be)."""
+    import os
+
+    import mujoco
+
+    try:
+        renderer = mujoco.Renderer(mujoco.MjModel.from_xml_string("<mujoco/>"), 8, 8)
+    except Exception as exc:  # no offscreen OpenGL on this machine
+        backend = os.environ.get("MUJOCO_GL", "default")
+        raise ScenarioError(
+            "--snapshot", None, f"MuJoCo cannot render offscreen here (MUJOCO_GL={backend}: {exc})"
+        ) from None
+    renderer.close()
 
 
 def render_snapshot(

@@ -28,9 +28,11 @@ Rules that tie fields together (each is checked, or is the documented behaviour)
   (T). `duration_s` and every phase duration are multiples of T; disturbance starts and ends are
   on the τ grid. Off-grid values are errors, never rounded.
 - **Plan and run length.** The last phase of the plan is held until the end of the run, so a plan
-  shorter than `duration_s` ends standing in its last phase; a plan longer than it is cut (the
-  MPC's horizon still sees the phases after the end). A disturbance or desired-CoP override
-  that starts at or after `duration_s` is an error; a disturbance may end after it.
+  shorter than `duration_s` ends standing in its last phase. What the file schedules after
+  `duration_s` — later plan phases, disturbance phases, desired-CoP overrides — never acts on
+  the plant (a run shortened with `--duration` keeps them in the file); phases and overrides
+  less than the preview N·T after the end are seen by the MPC's last horizons, as they would be
+  in a longer run.
 - **Margins.** W ⊕ 𝒩 must leave 𝒫 ⊖ 𝒩 ⊖ KZ (19) non-empty for every support polygon of the plan,
   and the desired CoP at t = 0 must lie in it: the LIPM starts at rest above it.
 - **Work.** A run is bounded by `duration_s` ≤ 600 s, τ ≥ 0.5 ms and N ≤ 100 with N·T ≤ 12/ω.

@@ -134,10 +134,9 @@ def parse_scenario(data: dict, name: str = "scenario", source: Path | None = Non
         timing=timing_params,
         mpc=mpc.read_mpc(top.table("mpc")),
         uncertainty=uncertainty_section.read_uncertainty(top.table("uncertainty")),
-        plan=plan.read_plan(top.table("plan", required=True), timing_params.mpc_period, duration),
+        plan=plan.read_plan(top.table("plan", required=True), timing_params.mpc_period),
         disturbances=tuple(
-            disturbance.read_disturbance(t, timing_params.tau, duration)
-            for t in top.tables("disturbance")
+            disturbance.read_disturbance(t, timing_params.tau) for t in top.tables("disturbance")
         ),
         plant=plant.read_plant(top.table("plant")),
         source=source,

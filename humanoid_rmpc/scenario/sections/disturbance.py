@@ -27,7 +27,8 @@ class DisturbancePhase:
         unit="s",
         low=0.0,
         high=DURATION_MAX,
-        meaning="start of the phase [start, end), on the τ grid, before duration_s",
+        meaning="start of the phase [start, end), on the τ grid (a phase starting at or after "
+        "duration_s never acts)",
     )
     end: float = number(
         "end_s",
@@ -35,8 +36,7 @@ class DisturbancePhase:
         low=0.0,
         high=DURATION_MAX,
         low_open=True,
-        meaning="end of the phase (exclusive), on the τ grid, > start_s; a phase may end after "
-        "duration_s (it is cut there)",
+        meaning="end of the phase (exclusive), on the τ grid, > start_s",
     )
     kind: str = choice(
         "kind",
@@ -91,7 +91,7 @@ SECTION = Section(
 )
 
 
-def read_disturbance(t: Table, tau: float, duration: float) -> DisturbancePhase:
+def read_disturbance(t: Table, tau: float) -> DisturbancePhase:
     kind = t.field(DisturbancePhase, "kind")
     given = ("force_n" if t.has("force_n") else None, "v_m" if t.has("v_m") else None)
     for key in RANDOM_ONLY if kind == "constant" else CONSTANT_ONLY:
@@ -109,10 +109,6 @@ def read_disturbance(t: Table, tau: float, duration: float) -> DisturbancePhase:
         raise ScenarioError(t.name("v_m"), list(phase.v), "give either force_n or v_m, not both")
     if phase.end <= phase.start:
         raise ScenarioError(t.name("end_s"), phase.end, f"must be > start_s = {phase.start} s")
-    if phase.start >= duration:
-        raise ScenarioError(
-            t.name("start_s"), phase.start, f"must be < duration_s = {duration} s (it never acts)"
-        )
     check_on_grid(t.name("start_s"), phase.start, tau, "timing.tau_s")
     check_on_grid(t.name("end_s"), phase.end, tau, "timing.tau_s")
     return phase

@@ -46,7 +46,7 @@ class DesiredOverride:
         unit="s",
         low=0.0,
         high=DURATION_MAX,
-        meaning="p_d = ξ_d from this time on (before duration_s)",
+        meaning="p_d = ξ_d from this time on",
     )
     cop: tuple[float, float] | None = vector(
         "cop_m",
@@ -115,8 +115,9 @@ SECTIONS = (
     Section(
         "plan.desired[]",
         DesiredOverride,
-        "An array of tables: each sets p_d from its start on (the latest start in force wins). "
-        "The desired CoP at t = 0 must lie in 𝒫 ⊖ 𝒩 ⊖ KZ of the first phase.",
+        "An array of tables: each sets p_d from its start on (the latest start in force wins; "
+        "one starting at or after duration_s is seen only by the MPC's last horizons). The "
+        "desired CoP at t = 0 must lie in 𝒫 ⊖ 𝒩 ⊖ KZ of the first phase.",
     ),
 )
 
@@ -142,7 +143,7 @@ def read_phase(p: Table, period: float) -> Phase:
     return phase
 
 
-def read_desired(o: Table, duration: float) -> DesiredOverride:
+def read_desired(o: Table) -> DesiredOverride:
     override = DesiredOverride(**o.section(DesiredOverride))
     o.finish()
     if (override.cop is None) == (override.margin_boundary is None):
@@ -151,14 +152,10 @@ def read_desired(o: Table, duration: float) -> DesiredOverride:
         raise ScenarioError(
             o.name("margin_boundary"), list(override.margin_boundary), "a non-zero direction"
         )
-    if override.start >= duration:
-        raise ScenarioError(
-            o.name("start_s"), override.start, f"must be < duration_s = {duration} s"
-        )
     return override
 
 
-def read_plan(t: Table, period: float, duration: float) -> PlanParams:
+def read_plan(t: Table, period: float) -> PlanParams:
     """``[plan]`` with its phases (phase durations are multiples of the MPC period [s])."""
     if t.has("walk") and t.has("phases"):
         raise ScenarioError(t.name("walk"), "walk", "give either plan.walk or plan.phases")
@@ -171,7 +168,7 @@ def read_plan(t: Table, period: float, duration: float) -> PlanParams:
     phases += [read_phase(p, period) for p in t.tables("phases", required=not t.has("walk"))]
     if not phases:
         raise ScenarioError(t.name("phases"), [], "expected at least one phase")
-    desired = [read_desired(o, duration) for o in t.tables("desired")]
+    desired = [read_desired(o) for o in t.tables("desired")]
     t.finish()
     return replace(
         PlanParams(**values),
