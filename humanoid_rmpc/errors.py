@@ -12,8 +12,10 @@ EXPECTED_LIMIT = 300  # [characters] of the expectation
 
 
 def one_line(text: str, limit: int) -> str:
-    """``text`` on one line, at most ``limit`` characters (an ellipsis marks a cut)."""
-    text = " ".join(str(text).split())
+    """``text`` on one line, at most ``limit`` characters (an ellipsis marks a cut); whitespace
+    runs become one space, other control characters their escapes."""
+    text = " ".join(str(text)[: 4 * limit].split())
+    text = "".join(c if c.isprintable() else ascii(c)[1:-1] for c in text[: 2 * limit])
     return text if len(text) <= limit else text[: limit - 1] + "…"
 
 

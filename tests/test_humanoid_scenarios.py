@@ -54,7 +54,9 @@ def scenario_run(name: str, scheme: str | None = None, seed: int | None = None):
             if phase["kind"] != "constant":
                 phase["seed"] = seed
     result = run(build_setup(parse_scenario(data, name=name)))
-    return result, summarize(result)
+    summary = summarize(result)
+    json.dumps(summary, allow_nan=False)  # strict JSON: null, never NaN or Infinity
+    return result, summary
 
 
 @pytest.fixture(scope="module")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -20,7 +22,9 @@ def _run(scenario_data, name, scheme, edit=None, closed_form=True):
         edit(data)
     setup = build_setup(parse_scenario(data, name=name))
     result = run(setup, closed_form=closed_form)
-    return result, summarize(result)
+    summary = summarize(result)
+    json.dumps(summary, allow_nan=False)  # strict JSON: null, never NaN or Infinity
+    return result, summary
 
 
 def _boundary(setup) -> float:

@@ -230,6 +230,15 @@ class _Loop:
                 self.diverged_time = float(block["time"][out[0]])
         self.blocks.append(block)
 
+    def check_capture_point(self, x: np.ndarray, t: float, phase: int) -> None:
+        """Record t [s] as the divergence time if the CP of state x (not logged: the state
+        after a fall) is outside the reachable hull and had not left it before."""
+        if self._hulls is None or self.diverged_time is not None:
+            return
+        capture_point = x[:, 0] + x[:, 1] / self.setup.omega
+        if self._hulls[phase].signed_distance(capture_point) < -CP_TOLERANCE:
+            self.diverged_time = float(t)
+
     def log(self, mpc: dict[str, list]) -> dict[str, np.ndarray]:
         out = {}
         for key, shape in TICK_SERIES.items():
@@ -306,6 +315,7 @@ def run(
             break
         if fell:
             stop = f"fell at t = {fall_time:.3f} s"
+            loop.check_capture_point(x, fall_time, phase)  # the state after the last tick
             break
     wall = time.perf_counter() - start
     log = loop.log(mpc_log)

@@ -54,7 +54,8 @@ class Spec:
 
     @property
     def required(self) -> bool:
-        return self.default is REQUIRED
+        """Absent is an error (a default computed elsewhere, ``default_text``, is not)."""
+        return self.default is REQUIRED and not self.default_text
 
     def element_unit(self, i: int) -> str:
         units = [u.strip() for u in self.unit.split(",")]
@@ -109,7 +110,7 @@ class Spec:
             for i, v in enumerate(value)
         )
         if kind == "interval" and out[0] > out[1]:
-            raise ScenarioError(name, list(out), f"expected [lo, hi] with lo <= hi {self.unit}")
+            raise ScenarioError(name, list(out), "expected [lo, hi] with lo <= hi")
         return out
 
     def _in_range(self, name: str, value: float, i: int) -> float:
@@ -148,7 +149,7 @@ def _g(x: float) -> str:
 
 def _field(spec: Spec) -> Any:
     metadata = {SPEC: spec}
-    if spec.required:
+    if spec.default is REQUIRED:
         return dataclasses.field(metadata=metadata)
     return dataclasses.field(default=spec.default, metadata=metadata)
 
