@@ -3,7 +3,8 @@
 Usage: python benchmarks/scenario_table.py [--plants lipm,humanoid] [SCENARIO.toml ...]
 
 A paper scenario (paper_s*) runs on both plants; the others on the plant their file names.
-Each cell: "ok" (completed, CoP inside 𝒫 at every tick), "falls t s" or "CoP out", with the
+Each cell: "ok" (completed, CoP inside 𝒫 at every tick), "diverges t s" (LIPM: the capture point
+left the support for good), "falls t s", "blows up" or "CoP out", with the
 minimum CoP margin [mm] and the number of relaxed MPC periods.
 """
 
@@ -25,8 +26,13 @@ SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 def cell(summary: dict) -> str:
     margin = summary["cop_min_margin_m"]
     mm = f"{margin * 1e3:+.1f} mm" if margin is not None and abs(margin) < 10 else "—"
-    if summary["fell"]:
-        out = f"falls {summary['fall_time_s']:.1f} s"
+    falls = f"falls {summary['fall_time_s']:.1f} s" if summary["fell"] else ""
+    if summary["diverged"]:
+        out = ", ".join(filter(None, [f"diverges {summary['diverged_time_s']:.1f} s", falls]))
+    elif summary["fell"]:
+        out = falls
+    elif summary["stop_reason"].startswith("simulation blew up"):
+        out = "blows up"
     elif not summary["completed"]:
         out = "MPC fails"
     elif not summary["cop_inside"]:

@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -156,3 +157,74 @@ def test_bad_options_are_one_line_exit_2(tmp_path):
         assert out.returncode == 2, args
         lines = out.stderr.strip().splitlines()
         assert len(lines) == 1 and needle in lines[0], out.stderr
+
+
+# ---- scenario selection: names, --set, --seed, --duration; list, --version ---------------------
+
+
+def _in_process(args: list[str], capsys) -> tuple[int, str, str]:
+    from humanoid_rmpc.app.cli import main
+
+    code = main(args)
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_version_and_list(capsys):
+    from humanoid_rmpc import __version__
+
+    code, out, _ = _in_process(["--version"], capsys)
+    assert code == 0 and out.strip() == f"humanoid-rmpc {__version__}"
+    code, out, _ = _in_process(["list"], capsys)
+    import tomllib
+
+    rows = dict(line.split(None, 1) for line in out.strip().splitlines())
+    assert code == 0 and set(rows) == {p.stem for p in SCENARIOS.glob("*.toml")}
+    for name, description in rows.items():
+        data = tomllib.loads((SCENARIOS / f"{name}.toml").read_text(encoding="utf-8"))
+        assert description.strip() == data["description"]
+
+
+def test_a_shipped_name_runs_the_same_as_its_path(tmp_path, capsys):
+    by_name, by_path = tmp_path / "name.json", tmp_path / "path.json"
+    for scenario, path in (
+        ("paper_s1_shift", by_name),
+        (str(SCENARIOS / "paper_s1_shift.toml"), by_path),
+    ):
+        code, _, _ = _in_process(["run", scenario, "--quiet", "--summary", str(path)], capsys)
+        assert code == 0
+    a, b = json.loads(by_name.read_text()), json.loads(by_path.read_text())
+    for timing in ("wall_s", "realtime_factor", "mpc_solve_us"):
+        a.pop(timing), b.pop(timing)
+    assert a == b
+
+
+def test_set_seed_and_duration_reach_the_run(tmp_path, capsys):
+    """--set (repeatable) and --duration change the run; --seed S gives random phase i the seed
+    S + i (paper_s2's random phases are [[disturbance]] 1 and 2) and the plant the seed S."""
+    from humanoid_rmpc import api
+
+    summary = tmp_path / "s.json"
+    args = ["run", "paper_s2_uncertainty", "--set", "mpc.scheme=ol", "--set"]
+    args += ["disturbance[0].v_m=[0.0, -0.04]", "--duration", "4.0", "--seed", "11"]
+    code, _, _ = _in_process([*args, "--quiet", "--summary", str(summary)], capsys)
+    data = json.loads(summary.read_text())
+    assert code == 0 and data["scheme"] == "ol" and data["duration_s"] == 4.0
+    scenario = api.load(
+        "paper_s2_uncertainty",
+        ["mpc.scheme=ol", "disturbance[0].v_m=[0.0, -0.04]"],
+        duration=4.0,
+        seed=11,
+    )
+    assert [d.seed for d in scenario.disturbances] == [0, 12, 13]
+    assert scenario.plant.seed == 11 and scenario.disturbances[0].v == (0.0, -0.04)
+    run = api.simulate(scenario)
+    assert run.summary["pushes"] == data["pushes"]  # the same draws as the CLI's run
+    other = api.simulate(api.load("paper_s2_uncertainty", duration=4.0, seed=12))
+    pushes = run.log["push"][run.log["time"] >= 3.0]
+    assert not np.allclose(pushes, other.log["push"][other.log["time"] >= 3.0])
+
+
+def test_margins_takes_a_name(capsys):
+    code, out, _ = _in_process(["margins", "paper_s1_shift"], capsys)
+    assert code == 0 and "57.6" in out
