@@ -154,3 +154,14 @@ def test_every_shipped_scenario_writes_a_strict_json_summary(tmp_path, capsys):
         summary = strict_json(path.read_text())
         for key, value in summary.items():
             assert not (isinstance(value, float) and not math.isfinite(value)), key
+
+
+def test_a_failed_daqp_setup_raises_with_its_status():
+    """DAQP's setup reports a Hessian that is not positive definite (what a too-long horizon
+    produced, N·T beyond 12/ω); the backend raises instead of solving from a broken workspace."""
+    from humanoid_rmpc.control.qp import DaqpBackend
+
+    backend = DaqpBackend(2, 2)
+    H = np.array([[1.0, 2.0], [2.0, 1.0]])  # eigenvalues 3 and -1
+    with pytest.raises(SolverError, match=r"DAQP setup failed \(status: exitflag -\d+\)"):
+        backend.solve(H, np.zeros(2), np.eye(2), -np.ones(2), np.ones(2))

@@ -287,6 +287,12 @@ HANDWRITTEN = [
         {"timing.mpc_period_s": 0.5, "timing.horizon": 8},
         "timing.horizon",
     ),
+    ("horizon 1000000 (hung)", LIPM, {"timing.horizon": 1_000_000}, "timing.horizon"),
+    ("horizon 124 (DAQP setup failed)", LIPM, {"timing.horizon": 124}, "timing.horizon"),
+    ("com height 1e50", LIPM, {"robot.com_height_m": 1e50}, "robot.com_height_m"),
+    ("com height 1e-10", LIPM, {"robot.com_height_m": 1e-10}, "robot.com_height_m"),
+    ("gravity 1e308", LIPM, {"robot.gravity_m_s2": 1e308}, "robot.gravity_m_s2"),
+    ("duration 1e7 (hung)", LIPM, {"duration_s": 1e7}, "duration_s"),
     (
         "all weights zero",
         LIPM,
@@ -443,6 +449,18 @@ def test_an_unwritable_directory_is_refused_before_the_run(tmp_path, capsys):
         locked / "s.json",
         capsys,
     )
+
+
+def test_a_snapshot_without_offscreen_gl_is_refused_before_the_run(tmp_path, capsys, monkeypatch):
+    import mujoco
+
+    def no_gl(*args, **kwargs):
+        raise RuntimeError("no EGL display")
+
+    monkeypatch.setattr(mujoco, "Renderer", no_gl)
+    out = tmp_path / "out"
+    args = ["run", WALK, "--quiet", "--snapshot", str(out / "s.png"), *_outputs(out)]
+    _check(args, "--snapshot", out, capsys)
 
 
 # ---- through a real process: a named pipe must not hang, encodings, deep nesting ---------------
