@@ -9,11 +9,9 @@ plant is stepped tick by tick. Both paths log the same quantities, and a test ch
 agree on the LIPM.
 
 A run ends at its duration, or fails: the plant falls, the MPC fails, the simulation itself fails
-(a plant's measurement says so: MuJoCo blew up), or — on the LIPM — the capture point diverges:
-once it is outside the hull of the current and every later support polygon, ξ̇ = ω(ξ − p) with p
-in that hull drives it further out, so no CoP can bring it back (only a push could). That is
-reported as diverged at the tick it left; the run goes on until the plant's fall criterion
-(``plant.divergence_m``) so that the figure shows the divergence.
+(a plant's measurement says so: MuJoCo blew up), or — on the LIPM — the capture point diverges
+(:mod:`humanoid_rmpc.app.divergence`): reported at the tick it left, while the run goes on until
+the plant's fall criterion (``plant.divergence_m``) so that the figure shows the divergence.
 """
 
 from __future__ import annotations
@@ -29,13 +27,13 @@ from humanoid_rmpc.app.controller import (
     horizon_desired,
     horizon_polygons,
 )
+from humanoid_rmpc.app.divergence import DivergenceWatch
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
 from humanoid_rmpc.control.tracking import TrackingController
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.sim.disturbance import DisturbanceSchedule
 from humanoid_rmpc.sim.lipm_plant import LipmPlant
 from humanoid_rmpc.sim.plant import Measurement, Plant, TickCommand
-from humanoid_rmpc.theory.sets import Polytope
 
 # Per-tick series of a run's log, with their shapes per tick.
 TICK_SERIES = {
@@ -55,11 +53,6 @@ TICK_SERIES = {
 }
 
 
-# [m] the LIPM's CP may sit on the edge of the hull (a worst-case v puts the CoP exactly on the
-# edge of 𝒫); only beyond the MPC's QP tolerance it has left (app.summary.COP_TOLERANCE).
-CP_TOLERANCE = 1e-6
-
-
 @dataclass(frozen=True)
 class RunResult:
     setup: ControllerSetup
@@ -72,15 +65,6 @@ class RunResult:
     mpc_inputs: tuple = ()  # every period's MpcInput, when run(..., keep_mpc_inputs=True)
     diverged_time: float | None = None  # [s] LIPM: the capture point left for good (see above)
     failure: str | None = None  # the simulation itself failed (MuJoCo blew up), from the plant
-
-
-def reachable_hulls(polygons: list[Polytope]) -> list[Polytope]:
-    """Per plan phase i, the convex hull of the support polygons of phases i, i+1, …: every CoP
-    the plan allows from phase i on lies in it."""
-    out = [polygons[-1]]
-    for polygon in reversed(polygons[:-1]):
-        out.append(Polytope.from_vertices(np.vstack([polygon.vertices(), out[-1].vertices()])))
-    return out[::-1]
 
 
 def make_plant(setup: ControllerSetup) -> Plant:
@@ -132,8 +116,8 @@ class _Loop:
         )
         self.blocks: list[dict[str, np.ndarray]] = []
         self.failure: str | None = None  # the plant's, when its simulation failed
-        self.diverged_time: float | None = None  # [s]
-        self._hulls = reachable_hulls(setup.plan.polygons()) if s.plant.kind == "lipm" else None
+        lipm = s.plant.kind == "lipm"
+        self.divergence = DivergenceWatch(setup.plan.polygons()) if lipm else None
 
     def tick_by_tick(self, x: np.ndarray, first: int, last: int, phase: int):
         """Step the plant one tick at a time; returns (x, fell, fall_time)."""
@@ -222,22 +206,10 @@ class _Loop:
         errors = np.stack([com - ref[:, :, 0], vel - ref[:, :, 1]], axis=-1)
         block["tube_gauge"] = setup.margins.tube_gauges(errors)
         block["phase"] = np.full(n, phase)
-        if self._hulls is not None:
-            cp_margin = self._hulls[phase].signed_distance(block["capture_point"])
-            block["capture_point_margin"] = cp_margin  # [m] > 0 inside the reachable hull
-            out = np.flatnonzero(cp_margin < -CP_TOLERANCE)
-            if self.diverged_time is None and out.size:
-                self.diverged_time = float(block["time"][out[0]])
+        if self.divergence is not None:  # [m] > 0 inside the hull of the remaining support
+            margin = self.divergence.block(block["time"], block["capture_point"], phase)
+            block["capture_point_margin"] = margin
         self.blocks.append(block)
-
-    def check_capture_point(self, x: np.ndarray, t: float, phase: int) -> None:
-        """Record t [s] as the divergence time if the CP of state x (not logged: the state
-        after a fall) is outside the reachable hull and had not left it before."""
-        if self._hulls is None or self.diverged_time is not None:
-            return
-        capture_point = x[:, 0] + x[:, 1] / self.setup.omega
-        if self._hulls[phase].signed_distance(capture_point) < -CP_TOLERANCE:
-            self.diverged_time = float(t)
 
     def log(self, mpc: dict[str, list]) -> dict[str, np.ndarray]:
         out = {}
@@ -315,14 +287,16 @@ def run(
             break
         if fell:
             stop = f"fell at t = {fall_time:.3f} s"
-            loop.check_capture_point(x, fall_time, phase)  # the state after the last tick
+            if loop.divergence is not None:  # the state after the fall's tick
+                loop.divergence.point(fall_time, x[:, 0] + x[:, 1] / setup.omega, phase)
             break
     wall = time.perf_counter() - start
     log = loop.log(mpc_log)
     log["mpc_failed"] = np.isnan(log["mpc_solve_us"])
-    if loop.diverged_time is not None:
+    diverged = loop.divergence.time if loop.divergence is not None else None
+    if diverged is not None:
         left = (
-            f"diverged at t = {loop.diverged_time:.3f} s: the capture point left the support "
+            f"diverged at t = {diverged:.3f} s: the capture point left the support "
             "polygon (with the CoP inside it, it cannot come back)"
         )
         stop = left if stop == "completed" else f"{left}; {stop}"
@@ -335,6 +309,6 @@ def run(
         stop_reason=stop,
         wall_time=wall,
         mpc_inputs=tuple(kept),
-        diverged_time=loop.diverged_time,
+        diverged_time=diverged,
         failure=loop.failure,
     )
