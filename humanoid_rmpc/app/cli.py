@@ -183,7 +183,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.summary is not None:
         write_json_atomic(args.summary, summary)
     if not args.quiet:
-        print(json.dumps(summary, indent=2))
+        print(json.dumps(summary, indent=2, allow_nan=False))
         print(_verdict(summary, args))
     return exit_code(summary)
 
