@@ -8,6 +8,7 @@ p_ref = c_ref − c̈_ref / ω²) instead of the MPC's.
 from __future__ import annotations
 
 import logging
+import re
 
 import mujoco
 import numpy as np
@@ -262,6 +263,34 @@ def test_large_push_is_detected_as_a_fall(robot):
     )
     assert log["fell"][-1] and not log["fell"][log["t"] < 0.2].any()
     assert plant.measure().fell
+
+
+def test_a_blow_up_stops_the_tick_at_its_mujoco_step_with_no_resolve(robot):
+    """A 10⁷ N lateral push on the standing robot: inside a pushed tick MuJoCo flags a bad qacc
+    and resets the state. The tick stops at that MuJoCo step (its time lies inside the tick, on
+    the 1 ms grid), the measurement carries the failure, and neither the observer nor a QP
+    re-solve reads the reset state (the re-solve count does not move in that tick)."""
+    plant = HumanoidPlant(robot)
+    feet = sole_positions(plant)
+    centre = 0.5 * (feet["left"][:2] + feet["right"][:2])
+    contacts = ContactTargets(standing_foot(feet["left"]), standing_foot(feet["right"]))
+    stand = TickCommand(centre, centre, centre, np.zeros(2), COM_HEIGHT, OMEGA, contacts)
+    for _ in range(10):
+        meas = plant.step(stand, np.zeros(2))
+    for _ in range(5):
+        start, resolves = meas.time, plant.stats.resolves
+        meas = plant.step(stand, np.array([0.0, 1e7]))
+        if meas.failure is not None:
+            break
+    assert meas.failure is not None, "no blow-up"
+    assert meas.failure.startswith("simulation blew up at t = ") and "bad qacc" in meas.failure
+    when = float(re.search(r"t = ([\d.]+) s", meas.failure).group(1))
+    dt = plant.dt
+    assert start < when <= start + TAU + 1e-9  # inside the tick...
+    assert abs(when / dt - round(when / dt)) < 1e-6  # ...at a MuJoCo step
+    assert plant.stats.resolves == resolves  # nothing solved again from the reset state
+    assert plant.data.time < start  # MuJoCo did reset it
+    assert meas.time == pytest.approx(start)  # the last measurement of the model's state
 
 
 def test_failed_qps_are_counted_and_logged_and_torques_held(robot, caplog, monkeypatch):

@@ -7,6 +7,12 @@ plan's contact targets and the push f(k) to the plant; advance the reference by 
 The LIPM plant runs a period at a time in closed form (``app.lipm_loop``); any other plant is
 stepped tick by tick here. Both paths log the same quantities (``app.run_log``), and a test
 checks that they agree on the LIPM.
+
+A run ends at its duration, or fails: the plant falls, the MPC fails, the simulation itself fails
+(a plant's measurement says so: MuJoCo blew up), or — on the LIPM — the capture point diverges
+(:mod:`humanoid_rmpc.app.divergence`, computed once over the run's log): reported at the tick it
+left, while the run goes on until the plant's fall criterion (``plant.divergence_m``) so that the
+figure shows the divergence.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from humanoid_rmpc.app.controller import ControllerSetup, build_mpc
+from humanoid_rmpc.app.divergence import divergence
 from humanoid_rmpc.app.horizon import RunHorizons
 from humanoid_rmpc.app.lipm_loop import run_lipm
 from humanoid_rmpc.app.run_log import RECORDED, TICK_SERIES, complete_log
@@ -34,12 +41,14 @@ __all__ = ["TICK_SERIES", "RunResult", "make_plant", "run"]
 class RunResult:
     setup: ControllerSetup
     log: dict[str, np.ndarray]  # TICK_SERIES, mpc_* per MPC period, and plant extras
-    completed: bool  # ran the whole duration
+    completed: bool  # ran the whole duration and did not fail
     fell: bool
     fall_time: float | None  # [s]
     stop_reason: str
     wall_time: float  # [s]
     mpc_inputs: tuple = ()  # every period's MpcInput, when run(..., keep_mpc_inputs=True)
+    diverged_time: float | None = None  # [s] LIPM: the capture point left for good (see above)
+    failure: str | None = None  # the simulation itself failed (MuJoCo blew up), from the plant
 
 
 def make_plant(setup: ControllerSetup) -> Plant:
@@ -90,6 +99,7 @@ class _Loop:
             s.timing.mpc_period,
         )
         self.blocks: list[dict[str, np.ndarray]] = []
+        self.failure: str | None = None  # the plant's, when its simulation failed
 
     def tick_by_tick(self, x: np.ndarray, first: int, last: int, phase: int):
         """Step the plant one tick at a time; returns (x, fell, fall_time)."""
@@ -112,13 +122,17 @@ class _Loop:
                 support=support,
             )
             push = self.schedule.force(k)
-            rows["reference"].append(tracker.reference.copy())
+            reference = tracker.reference.copy()
+            measurement = self.plant.step(command, push)
+            if measurement.failure is not None:  # the tick's outcome is unknown: not logged
+                self.failure = measurement.failure
+                break
+            rows["reference"].append(reference)
             rows["time"].append(t)
             rows["com"].append(x[:, 0].copy())
             rows["com_velocity"].append(x[:, 1].copy())
             rows["cop_command"].append(cop)
             rows["push"].append(push)
-            measurement = self.plant.step(command, push)
             applied = measurement.cop
             rows["cop"].append(applied if applied is not None else np.full(2, np.nan))
             if record is not None:
@@ -128,8 +142,9 @@ class _Loop:
             x = _state(measurement)
             if measurement.fell:
                 break
-        self._finish_block(rows, phase)
-        fell = measurement is not None and measurement.fell
+        if rows["time"]:
+            self._finish_block(rows, phase)
+        fell = measurement is not None and measurement.fell and self.failure is None
         return x, fell, measurement.time if fell else None
 
     def _finish_block(self, rows: dict, phase: int) -> None:
@@ -178,9 +193,19 @@ def run(
         log, mpc_log, stop, fell, fall_time, kept = _run_ticks(
             setup, loop, mpc, x, progress, keep_mpc_inputs
         )
+    diverged = None
+    if setup.scenario.plant.kind == "lipm":  # after a fall, the state after the fall's tick too
+        after = (fall_time, _state(plant.measure())) if fell else None
+        log["capture_point_margin"], diverged = divergence(setup, log, after)
     wall = time.perf_counter() - start
     log.update({key: np.asarray(value) for key, value in mpc_log.items()})
     log["mpc_failed"] = np.isnan(log["mpc_solve_us"])
+    if diverged is not None:
+        left = (
+            f"diverged at t = {diverged:.3f} s: the capture point left the support "
+            "polygon (with the CoP inside it, it cannot come back)"
+        )
+        stop = left if stop == "completed" else f"{left}; {stop}"
     return RunResult(
         setup=setup,
         log=log,
@@ -190,6 +215,8 @@ def run(
         stop_reason=stop,
         wall_time=wall,
         mpc_inputs=tuple(kept),
+        diverged_time=diverged,
+        failure=loop.failure,
     )
 
 
@@ -236,6 +263,9 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
         x, fell, fall_time = loop.tick_by_tick(x, first, last, int(horizons.phases[k]))
         if progress is not None:
             progress(last, n_ticks)
+        if loop.failure is not None:
+            stop = loop.failure
+            break
         if fell:
             stop = f"fell at t = {fall_time:.3f} s"
             break

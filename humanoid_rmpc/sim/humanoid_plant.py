@@ -20,7 +20,14 @@ evaluated once; the measurement and the next tick's QP both use that evaluation.
 Measured CoP: from MuJoCo's contact forces of the last MuJoCo step of the tick
 (:func:`humanoid_rmpc.robot.contact.measured_cop`). A fall (latched): the base below
 ``fall_base_height``, or a robot geom other than a sole touching the ground.
-A failed QP is logged, counted in :attr:`HumanoidPlant.stats` and the previous torques are held.
+A failed QP is counted in :attr:`HumanoidPlant.stats` and the previous torques are held; the
+first failure of a run is logged as a warning, later ones at debug level (the count is in the
+summary).
+
+Blow-up. MuJoCo's blow-up warnings (:mod:`humanoid_rmpc.sim.blow_up`) are checked after every
+MuJoCo step, before the observer and any re-solve: on one the tick stops there (no observer
+update, no QP solved again) and its measurement carries the failure and the time of that step,
+so the run stops with it instead of reading the reset state (which looked like a fall at t ≈ 0).
 
 Touchdown. The swing sole is aimed slightly below its target as it lands
 (``WbcConfig.landing_depth``), so it meets the floor a few ms before the planned touchdown. Once
@@ -35,7 +42,7 @@ contact slammed it down: tens of mm of CoP error for that tick.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -47,6 +54,7 @@ from humanoid_rmpc.plan.contacts import SIDES, ContactTargets, standing_foot
 from humanoid_rmpc.robot.contact import ContactMeasurement, measured_cop
 from humanoid_rmpc.robot.external_force import ExternalForceObserver
 from humanoid_rmpc.robot.model import RobotModel
+from humanoid_rmpc.sim.blow_up import BlowUpWatch
 from humanoid_rmpc.sim.plant import Measurement, TickCommand
 
 log = logging.getLogger(__name__)
@@ -80,6 +88,7 @@ class PlantStats:
     qp_iterations: int = 0  # total ProxSuite iterations
     max_qp_iterations: int = 0
     last_failure: str = ""
+    first_failure_time: float | None = None  # [s] of the first failed QP
     held_touchdowns: int = 0  # ticks a landing sole was held on the floor before its touchdown
     resolves: int = 0  # QPs solved again inside a tick (push change or touchdown)
 
@@ -133,6 +142,7 @@ class HumanoidPlant:
         self._push = np.zeros(3)
         self._zero3 = np.zeros(3)
         self._fell = False
+        self.blow_up = BlowUpWatch(self.data)  # .failure: what MuJoCo reported, if it blew up
         self.reset(robot.stand_qpos if initial_qpos is None else initial_qpos)
 
     # ---- state -------------------------------------------------------------------------------
@@ -147,6 +157,7 @@ class HumanoidPlant:
         mujoco.mj_forward(m, d)
         self._fell = False
         self.observer.reset()
+        self.blow_up.reset()
         self.stats = PlantStats()
         self._torques[:] = 0.0
         self._measurement = self._read()
@@ -173,10 +184,13 @@ class HumanoidPlant:
         self._push[:2] = push_force  # [N]
         pushed = bool(np.any(self._push[:2]))
         landing = self._landing(command.contacts)
+        start = self.stats.ticks * self.substeps * self.dt  # [s] (d.time resets on a blow-up)
         for j in range(self.substeps):
             if pushed:
                 self.apply_push()
             mujoco.mj_step(m, d)
+            if self.blow_up.check(start + (j + 1) * self.dt):
+                break  # the state is no longer the model's: no observer update, no re-solve
             force = self.observer.update(d)
             left = self.substeps - 1 - j
             if not left:
@@ -189,6 +203,9 @@ class HumanoidPlant:
         if pushed:
             d.qfrc_applied[:] = 0.0
         self.stats.ticks += 1
+        if self.blow_up.failure is not None:
+            self._measurement = replace(self._measurement, failure=self.blow_up.failure)
+            return self._measurement
         self._measurement = self._read()
         return self._measurement
 
@@ -266,7 +283,16 @@ class HumanoidPlant:
         except SolverError as err:
             self.stats.failed_solves += 1
             self.stats.last_failure = str(err)
-            log.warning("t = %.3f s: %s; holding the previous torques", self.data.time, err)
+            if self.stats.failed_solves == 1:
+                self.stats.first_failure_time = float(self.data.time)
+                log.warning(
+                    "t = %.3f s: %s; holding the previous torques (later failures are only "
+                    "counted)",
+                    self.data.time,
+                    err,
+                )
+            else:
+                log.debug("t = %.3f s: %s; holding the previous torques", self.data.time, err)
         else:
             self.last_solution = sol
             self.stats.qp_iterations += sol.iterations
