@@ -21,7 +21,8 @@ from humanoid_rmpc.plan.contacts import FootTarget
 
 LIFT_TIME = 0.5  # [s] time to lift a foot that has no landing pose (standing on one foot)
 LIFT_SHARE = 0.3  # [-] share of a step spent lifting (and lowering) the swing foot
-SWING_MOVE = (0.15, 0.85)  # [-] share of a step over which the swing foot moves horizontally
+# [-] share of a step over which the swing foot moves horizontally (ending before the creep)
+SWING_MOVE = (0.15, 0.85)
 LANDING_SPEED = 1.25e-3  # [m/s] descent speed when the sole meets the floor
 LANDING_CREEP = 0.1  # [s] duration of the constant-speed creep that ends at the touchdown
 LANDING_CLEARANCE = 1e-4  # [m] height of the sole target when the creep starts
@@ -101,7 +102,8 @@ def swing_target(
     step of ``duration`` [s]: horizontal motion and yaw by minimum jerk over ``SWING_MOVE``,
     height by :func:`swing_height`."""
     s = float(np.clip(t / duration, 0.0, 1.0))
-    b, db, ddb = stretched(min_jerk, s, SWING_MOVE[0], SWING_MOVE[1])
+    move_end = min(SWING_MOVE[1], 1.0 - LANDING_CREEP / duration)  # done before the creep
+    b, db, ddb = stretched(min_jerk, s, SWING_MOVE[0], move_end)
     z, dz, ddz = swing_height(t, duration, height)
     delta = np.array([land[0] - lift[0], land[1] - lift[1]])
     dyaw = land[2] - lift[2]
