@@ -14,6 +14,7 @@ import pytest
 
 from humanoid_rmpc import api
 from humanoid_rmpc.app.cli import main
+from humanoid_rmpc.app.controller import build_setup
 from humanoid_rmpc.control.wbc import WholeBodyController
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.scenario.library import shipped
@@ -83,6 +84,25 @@ def test_a_capture_point_outside_the_support_cannot_come_back(capsys, tmp_path):
         ["run", "paper_s2_uncertainty", "--scheme", "cl", "--duration", "2.5", "--quiet"], capsys
     )
     assert code == 1
+
+
+def test_capture_point_margins_over_a_run_are_each_hulls_signed_distance():
+    """The run-at-once margins (stacked half-planes, exact distance outside) equal each reachable
+    hull's own signed distance, inside and outside, on a 27-phase walk; every hull contains the
+    support polygons of its phase and of all later ones."""
+    setup = build_setup(api.load("walk_forward", plant="lipm"))
+    support, polygons = setup.reachable_support, setup.plan.polygons()
+    for i, hull in enumerate(support.hulls):
+        for later in polygons[i:]:
+            assert hull.signed_distance(later.vertices()).min() >= -1e-12
+    rng = np.random.default_rng(0)
+    phases = rng.integers(0, len(support.hulls), 4000)
+    points = rng.uniform([-0.3, -0.3], [2.2, 0.3], (4000, 2))  # soles: x −0.12 … 1.92 m
+    margin = support.margins(points, phases)
+    hulls = [support.hulls[k] for k in phases]
+    expected = np.array([h.signed_distance(p) for h, p in zip(hulls, points, strict=True)])
+    assert (expected < 0).sum() > 500 and (expected > 0).sum() > 500  # both sides sampled
+    np.testing.assert_allclose(margin, expected, atol=1e-12)
 
 
 def test_a_huge_push_on_the_lipm_diverges_and_falls(capsys):

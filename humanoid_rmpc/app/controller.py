@@ -12,7 +12,7 @@ from functools import cached_property
 
 import numpy as np
 
-from humanoid_rmpc.app.divergence import reachable_hulls
+from humanoid_rmpc.app.divergence import ReachableSupport
 from humanoid_rmpc.app.feasibility import empty_margin_error
 from humanoid_rmpc.control.mpc import MpcFormulation, MpcWeights, RobustMpc
 from humanoid_rmpc.control.mpc_constraints import two_sided_rows
@@ -44,10 +44,10 @@ class ControllerSetup:
     formulation: MpcFormulation | None = None  # the MPC's run-independent part (build_mpc)
 
     @cached_property
-    def reachable_hulls(self) -> tuple[Polytope, ...]:
+    def reachable_support(self) -> ReachableSupport:
         """Per plan phase i, the hull of the support polygons of phases i, i+1, … (the LIPM's
         divergence criterion, ``app.divergence``): built on first use, once per setup."""
-        return tuple(reachable_hulls(self.plan.polygons()))
+        return ReachableSupport(self.plan.polygons())
 
 
 def uncertainty_sets(scenario: Scenario, omega: float) -> tuple[Polytope, Polytope]:

@@ -7,13 +7,12 @@ capture point outside that hull cannot come back by the CoP (only a push could):
 diverged at the tick it left. With fixed feet the hull is the support polygon itself.
 
 Computed once over a run's log (every tick's capture point against the hull of its period's
-phase, one array operation per phase), and for the state after a fall's tick, which the log
-does not keep.
+phase, in one array operation; the hulls are built once per setup), and for the state after a
+fall's tick, which the log does not keep.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -36,16 +35,31 @@ def reachable_hulls(polygons: list[Polytope]) -> list[Polytope]:
     return out[::-1]
 
 
-def capture_point_margins(
-    hulls: Sequence[Polytope], capture_points: np.ndarray, phases: np.ndarray
-) -> np.ndarray:
-    """Signed distances [m] (> 0 inside) of capture points (n, 2) to the reachable hull of each
-    one's plan phase (n,)."""
-    margin = np.empty(len(phases))
-    for phase in np.unique(phases):
-        ticks = phases == phase
-        margin[ticks] = hulls[int(phase)].signed_distance(capture_points[ticks])
-    return margin
+class ReachableSupport:
+    """The reachable hulls of a plan (``hulls[i]`` for phase i), with their half-planes stacked
+    (rows × phases, padded with rows that bound nothing) for distances over a whole run at once."""
+
+    def __init__(self, polygons: list[Polytope]) -> None:
+        self.hulls = tuple(reachable_hulls(polygons))
+        rows = max(len(hull.h) for hull in self.hulls)
+        self._H = np.zeros((2, rows, len(self.hulls)))  # unit outward normals per axis
+        self._h = np.full((rows, len(self.hulls)), np.inf)  # [m] offsets
+        for i, hull in enumerate(self.hulls):
+            self._H[:, : len(hull.h), i] = hull.H.T
+            self._h[: len(hull.h), i] = hull.h
+
+    def margins(self, points: np.ndarray, phases: np.ndarray) -> np.ndarray:
+        """Signed distances [m] (> 0 inside) of points (n, 2) to the hull of each one's plan
+        phase (n,): the least slack of the unit-normal rows inside (exact), the Euclidean
+        distance to the polygon outside (``Polytope.signed_distance``)."""
+        H, h = self._H[:, :, phases], self._h[:, phases]
+        margin = (h - H[0] * points[:, 0] - H[1] * points[:, 1]).min(axis=0)
+        outside = margin < 0.0
+        if outside.any():  # rare: only after the CP has left
+            for phase in np.unique(phases[outside]):
+                ticks = outside & (phases == phase)
+                margin[ticks] = self.hulls[int(phase)].signed_distance(points[ticks])
+        return margin
 
 
 def divergence(
@@ -56,17 +70,17 @@ def divergence(
     """(capture-point margin per tick [m], the time [s] the run diverged or None) of a run's log
     (``time``, ``capture_point``, ``phase``); ``fall`` is (time [s], state (2, 2) [c, ċ] per
     axis) after the last logged tick when the run ended by a fall there."""
-    times, phases = log["time"], log["phase"]
+    times, phases = log["time"], log["phase"].astype(int)
     if not len(times):
         return np.zeros(0), None
-    hulls = setup.reachable_hulls
-    margin = capture_point_margins(hulls, log["capture_point"], phases)
+    support = setup.reachable_support
+    margin = support.margins(log["capture_point"], phases)
     out = np.flatnonzero(margin < -CP_TOLERANCE)
     if out.size:
         return margin, float(times[out[0]])
     if fall is not None:
         t, state = fall
         capture_point = state[:, 0] + state[:, 1] / setup.omega
-        if hulls[int(phases[-1])].signed_distance(capture_point) < -CP_TOLERANCE:
+        if support.hulls[phases[-1]].signed_distance(capture_point) < -CP_TOLERANCE:
             return margin, float(t)
     return margin, None
