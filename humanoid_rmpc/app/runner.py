@@ -7,6 +7,10 @@ plan's contact targets and the push f(k) to the plant; advance the reference by 
 The LIPM plant evolves a whole MPC period in closed form (``LipmPlant.run_period``); any other
 plant is stepped tick by tick. Both paths log the same quantities, and a test checks that they
 agree on the LIPM.
+
+An observer (:class:`~humanoid_rmpc.app.observer.RunObserver`: the live viewer, the live Rerun
+stream) watches the run: it may add a push of its own to the log (the viewer's mouse drag, which
+MuJoCo applies itself), sees every tick and every period, and may stop the run.
 """
 
 from __future__ import annotations
@@ -22,7 +26,8 @@ from humanoid_rmpc.app.controller import (
     horizon_desired,
     horizon_polygons,
 )
-from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
+from humanoid_rmpc.app.observer import RunObserver
+from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput, MpcSolution
 from humanoid_rmpc.control.tracking import TrackingController
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.sim.disturbance import DisturbanceSchedule
@@ -42,9 +47,12 @@ TICK_SERIES = {
     "desired_cop": (2,),  # p_d [m]
     "support_margin": (),  # signed distance of the CoP to 𝒫 [m], > 0 inside
     "tube_gauge": (),  # gauge of x − x_ref w.r.t. Z [-], ≤ 1 inside the tube
-    "push": (2,),  # [N]
+    "push": (2,),  # [N] scheduled, plus any push an observer measured (the viewer's mouse)
     "phase": (),  # plan phase index
 }
+# Per MPC period (index mpc_time): the QP's solve time, whether (29) was relaxed, and its plan
+# over the horizon: p_ref^0..N−1 and ξ_ref^0..N of the predicted x_ref^j (NaN when it failed).
+MPC_SERIES = ("mpc_time", "mpc_solve_us", "mpc_relaxed", "mpc_cop_plan", "mpc_cp_plan")
 
 
 @dataclass(frozen=True)
@@ -93,9 +101,10 @@ def _state(m: Measurement) -> np.ndarray:
 class _Loop:
     """One run's mutable state; ``run`` below is the only entry point."""
 
-    def __init__(self, setup: ControllerSetup, plant: Plant) -> None:
+    def __init__(self, setup: ControllerSetup, plant: Plant, observer: RunObserver) -> None:
         s = setup.scenario
-        self.setup, self.plant = setup, plant
+        self.setup, self.plant, self.observer = setup, plant, observer
+        self.stopped = False  # the observer asked to stop
         self.tau = s.timing.tau
         self.tracker = TrackingController(setup.omega, self.tau, setup.margins.gain)
         self.schedule = DisturbanceSchedule(
@@ -129,12 +138,13 @@ class _Loop:
                 support=support,
             )
             push = self.schedule.force(k)
+            other = self.observer.external_push()  # applied by the simulator itself
             rows["reference"].append(tracker.reference.copy())
             rows["time"].append(t)
             rows["com"].append(x[:, 0].copy())
             rows["com_velocity"].append(x[:, 1].copy())
             rows["cop_command"].append(cop)
-            rows["push"].append(push)
+            rows["push"].append(push if other is None else push + other)
             measurement = self.plant.step(command, push)
             applied = measurement.cop
             rows["cop"].append(applied if applied is not None else np.full(2, np.nan))
@@ -144,6 +154,9 @@ class _Loop:
             tracker.advance()
             x = _state(measurement)
             if measurement.fell:
+                break
+            if not self.observer.tick(phase, measurement, rows["push"][-1]):
+                self.stopped = True
                 break
         self._finish_block(rows, phase)
         fell = measurement is not None and measurement.fell
@@ -204,29 +217,43 @@ class _Loop:
         return out
 
 
+def _plan_rows(mpc_log: dict[str, list], solution: MpcSolution | None, omega: float, N: int):
+    """Append one period's MPC plan: p_ref^j (N, 2) and ξ_ref^j = c + ċ/ω (N + 1, 2) [m]."""
+    if solution is None:
+        mpc_log["mpc_cop_plan"].append(np.full((N, 2), np.nan))
+        mpc_log["mpc_cp_plan"].append(np.full((N + 1, 2), np.nan))
+        return
+    mpc_log["mpc_cop_plan"].append(solution.cop_reference.copy())
+    predicted = solution.predicted  # (N + 1, axis, [c, ċ])
+    mpc_log["mpc_cp_plan"].append(predicted[:, :, 0] + predicted[:, :, 1] / omega)
+
+
 def run(
     setup: ControllerSetup,
     plant: Plant | None = None,
     progress=None,
     closed_form: bool = True,
     keep_mpc_inputs: bool = False,
+    observer: RunObserver | None = None,
 ) -> RunResult:
-    """Simulate the scenario of ``setup`` to its end, a fall, or an MPC failure.
+    """Simulate the scenario of ``setup`` to its end, a fall, or an MPC failure (or until the
+    ``observer`` stops it).
 
     ``keep_mpc_inputs`` keeps each period's MPC problem data (for benchmarks and solver tests).
     """
     s = setup.scenario
     timing = s.timing
     plant = plant if plant is not None else make_plant(setup)
-    loop = _Loop(setup, plant)
+    observer = observer if observer is not None else RunObserver()
+    loop = _Loop(setup, plant, observer)
     mpc = build_mpc(setup)
     tracker = loop.tracker
     x = _state(plant.measure())
     tracker.reset(x, x[:, 0])
     n_ticks = round(s.duration / timing.tau)
     per = timing.ticks_per_mpc
-    batched = closed_form and hasattr(plant, "run_period")
-    mpc_log: dict[str, list] = {"mpc_time": [], "mpc_solve_us": [], "mpc_relaxed": []}
+    batched = closed_form and hasattr(plant, "run_period") and not observer.needs_ticks
+    mpc_log: dict[str, list] = {key: [] for key in MPC_SERIES}
     stop, fell, fall_time = "completed", False, None
     zero_velocity = np.zeros((timing.horizon, 2))
     kept: list[MpcInput] = []
@@ -252,19 +279,26 @@ def run(
         except (MpcInfeasible, SolverError) as exc:
             mpc_log["mpc_solve_us"].append(np.nan)
             mpc_log["mpc_relaxed"].append(False)
+            _plan_rows(mpc_log, None, setup.omega, timing.horizon)
             stop = f"MPC failed at t = {t:.3f} s ({exc.status})"
             break
         mpc_log["mpc_solve_us"].append(solution.solve_time_us)
         mpc_log["mpc_relaxed"].append(solution.relaxed)
+        _plan_rows(mpc_log, solution, setup.omega, timing.horizon)
         tracker.reset(solution.initial_reference, solution.cop_reference[0])
         last = min(first + per, n_ticks)
         phase = setup.plan.phase_index(t)
         step = loop.closed_form if batched else loop.tick_by_tick
         x, fell, fall_time = step(x, first, last, phase)
+        observer.period(loop.blocks[-1], {key: value[-1] for key, value in mpc_log.items()})
         if progress is not None:
             progress(last, n_ticks)
         if fell:
             stop = f"fell at t = {fall_time:.3f} s"
+            break
+        if loop.stopped:
+            when = loop.blocks[-1]["time"][-1] + timing.tau  # [s]
+            stop = f"stopped at t = {when:.3f} s ({observer.stop_reason})"
             break
     wall = time.perf_counter() - start
     log = loop.log(mpc_log)

@@ -25,10 +25,12 @@ MIN_NORMAL_FORCE = 1.0  # [N] below this a foot (or the robot) counts as unloade
 
 
 class FootContact(NamedTuple):
-    """Contact on one foot: total world force on the foot and its own CoP."""
+    """Contact on one foot: total world force on the foot, its own CoP, and the free moment:
+    the foot's contact wrench is (force, [0, 0, moment_z]) at (cop, z0)."""
 
     force: np.ndarray  # (3,) [N] world frame, sum of the foot's contact forces
     cop: np.ndarray | None  # (2,) [m] world x, y on the ground plane; None when unloaded
+    moment_z: float = 0.0  # [N m] vertical moment about the CoP (0 when unloaded)
 
 
 class ContactMeasurement(NamedTuple):
@@ -78,15 +80,20 @@ def measured_cop(
     feet = {}
     total = [0.0, 0.0, 0.0, 0.0, 0.0]  # force [N], moment about the ground plane [N m]
     for k, side in enumerate(SIDES):
-        mx, my, _, fx, fy, fz = per_foot[k]
+        mx, my, mz, fx, fy, fz = per_foot[k]
         # moment about the world origin, then the CoP on the plane z = z0 where the
         # horizontal moment vanishes: p_x = (z0 f_x − M_y) / f_z, p_y = (M_x + z0 f_y) / f_z
         moment_x = mx + cy * fz - cz * fy + z0 * fy
         moment_y = -(my + cz * fx - cx * fz) + z0 * fx
         for i, value in enumerate((fx, fy, fz, moment_y, moment_x)):
             total[i] += value
-        cop = np.array([moment_y / fz, moment_x / fz]) if fz > min_normal_force else None
-        feet[side] = FootContact(force=np.array([fx, fy, fz]), cop=cop)
+        if fz > min_normal_force:
+            px, py = moment_y / fz, moment_x / fz
+            cop = np.array([px, py])
+            free = mz + (cx - px) * fy - (cy - py) * fx  # moment about the CoP's vertical
+        else:
+            cop, free = None, 0.0
+        feet[side] = FootContact(force=np.array([fx, fy, fz]), cop=cop, moment_z=free)
     fz = total[2]
     cop = np.array([total[3] / fz, total[4] / fz]) if fz > min_normal_force else None
     return ContactMeasurement(

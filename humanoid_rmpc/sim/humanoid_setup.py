@@ -29,7 +29,8 @@ FOOT_TOLERANCE = 1e-3  # [m]
 class RecordedHumanoidPlant(HumanoidPlant):
     """The humanoid plant, plus the per-tick record the run log keeps: the MuJoCo configuration
     (for the 3-D recording), the wall times of the whole-body QP and of the whole tick, the
-    running counts of failed QPs and of held touchdowns, and each sole's measured normal force."""
+    running counts of failed QPs and of held touchdowns, each sole's measured contact wrench and
+    CoP, and the actuated joints' positions and torques (``robot.joint_names`` order)."""
 
     _wbc_us = 0.0
 
@@ -41,15 +42,19 @@ class RecordedHumanoidPlant(HumanoidPlant):
     def step(self, command: TickCommand, push_force: np.ndarray) -> Measurement:
         start = time.perf_counter()
         out = super().step(command, push_force)
+        feet, nan2 = (self.contact.feet["left"], self.contact.feet["right"]), np.full(2, np.nan)
         self._record = {
             "qpos": self.data.qpos.copy(),
             "wbc_solve_us": self._wbc_us,  # the whole-body QP: build, solve, torques
             "plant_tick_us": (time.perf_counter() - start) * 1e6,  # QP + physics + measurement
             "wbc_failed_solves": self.stats.failed_solves,  # running count
             "held_touchdowns": self.stats.held_touchdowns,  # running count of ticks
-            "sole_normal_force": np.array(  # [N] (left, right) at the end of the tick
-                [self.contact.feet[side].force[2] for side in ("left", "right")]
-            ),
+            "sole_normal_force": np.array([f.force[2] for f in feet]),  # [N] (left, right)
+            "sole_force": np.array([f.force for f in feet]),  # (2, 3) [N] world
+            "sole_moment_z": np.array([f.moment_z for f in feet]),  # [N m] about each CoP
+            "sole_cop": np.array([f.cop if f.cop is not None else nan2 for f in feet]),  # [m]
+            "joint_positions": self.q[self.robot.actuated_q_indices],  # [rad]
+            "joint_torques": self._torques.copy(),  # [N m] applied (clipped to the limits)
         }
         return out
 
@@ -57,7 +62,8 @@ class RecordedHumanoidPlant(HumanoidPlant):
         return self._record
 
 
-def _model_path(name: str) -> Path:
+def model_path(name: str) -> Path:
+    """The scenario's ``plant.model``: as given, or relative to the repository."""
     path = Path(name)
     if not path.is_absolute() and not path.exists():
         path = REPOSITORY / path
@@ -67,7 +73,7 @@ def _model_path(name: str) -> Path:
 def make_humanoid_plant(setup) -> RecordedHumanoidPlant:
     s = setup.scenario
     try:
-        robot = load_robot(_model_path(s.plant.model))
+        robot = load_robot(model_path(s.plant.model))
     except ModelError as exc:
         raise ScenarioError(
             "plant.model", s.plant.model, f"a loadable robot model ({exc})"
