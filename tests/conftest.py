@@ -19,3 +19,17 @@ def scenario_data():
         return tomllib.loads((SCENARIOS / f"{name}.toml").read_text(encoding="utf-8"))
 
     return load
+
+
+@pytest.fixture(scope="session")
+def pushed_standing():
+    """1.3 s of ``push_recovery_standing`` on the full body (RCL): standing on both feet, a
+    45 N pulse along +x from 1.0 to 1.2 s. Shared by the picture and recording tests."""
+    from dataclasses import replace
+
+    from humanoid_rmpc.app.controller import build_setup
+    from humanoid_rmpc.app.runner import run
+    from humanoid_rmpc.scenario.schema import load_scenario
+
+    scenario = replace(load_scenario(SCENARIOS / "push_recovery_standing.toml"), duration=1.3)
+    return run(build_setup(scenario))

@@ -34,6 +34,13 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", type=Path, help="write the paper-style figure (PNG) here")
     run.add_argument("--rrd", type=Path, help="write a Rerun recording here")
     run.add_argument("--snapshot", type=Path, help="render frames of a full-body run (PNG) here")
+    run.add_argument("--video", type=Path, help="render a video of a full-body run (MP4) here")
+    run.add_argument("--fps", type=float, default=30.0, help="frames per second of --video")
+    run.add_argument(
+        "--view", action="store_true", help="watch the full body live in MuJoCo's viewer"
+    )
+    run.add_argument("--speed", type=float, default=1.0, help="--view: simulated s per wall s")
+    run.add_argument("--spawn", action="store_true", help="stream the recording to a Rerun viewer")
     run.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
     margins = sub.add_parser("margins", help="print k, KZ, W_max, f_max and the tightened polygon")
     margins.add_argument("scenario", type=Path, nargs="?", default=DEFAULT_SCENARIO)
@@ -121,6 +128,7 @@ def _model_error(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from humanoid_rmpc.app.controller import build_setup
+    from humanoid_rmpc.app.observer import Observers
     from humanoid_rmpc.app.progress import progress_bar
     from humanoid_rmpc.app.runner import run
     from humanoid_rmpc.app.summary import exit_code, summarize, write_json_atomic
@@ -130,15 +138,20 @@ def _run(args: argparse.Namespace) -> int:
     _check_output(args.plot, "--plot", (".png",))
     _check_output(args.rrd, "--rrd", (".rrd",))
     _check_output(args.snapshot, "--snapshot", (".png",))
-    if args.snapshot is not None:
+    _check_output(args.video, "--video", (".mp4",))
+    if (args.snapshot is not None or args.video is not None) and not args.view:
         import os
 
         os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported
     scenario = load_scenario(args.scenario).with_overrides(args.scheme, args.plant)
     setup = build_setup(scenario)
-    with progress_bar(scenario.duration, enabled=not args.quiet) as progress:
-        result = run(setup, progress=progress)
+    plant, view, stream = _live(args, setup)
+    observer = Observers(*(o for o in (view, stream) if o is not None))
+    with progress_bar(scenario.duration, enabled=not args.quiet and not args.view) as progress:
+        result = run(setup, plant=plant, progress=progress, observer=observer)
     summary = summarize(result)
+    if stream is not None:
+        stream.finish(result)
     if args.plot is not None:
         from humanoid_rmpc.app.plot import plot_run
 
@@ -154,12 +167,54 @@ def _run(args: argparse.Namespace) -> int:
 
         render_snapshot(result, args.snapshot)
         summary["snapshot"] = str(args.snapshot)
+    if args.video is not None:
+        from humanoid_rmpc.app.video import render_video
+
+        render_video(result, args.video, args.fps)
+        summary["video"] = str(args.video)
     if args.summary is not None:
         write_json_atomic(args.summary, summary)
     if not args.quiet:
         print(json.dumps(summary, indent=2))
         print(_verdict(summary, args))
+    if view is not None:
+        view.hold()
     return exit_code(summary)
+
+
+def _live(args: argparse.Namespace, setup):
+    """(plant, live view, live recording) of ``--view`` / ``--spawn`` (None where not asked),
+    after the checks that need no simulation: full body, display, offscreen GL, rates."""
+    full_body = setup.scenario.plant.kind != "lipm"
+    for option, wanted in (
+        ("--view", args.view),
+        ("--video", args.video is not None),
+        ("--snapshot", args.snapshot is not None),
+    ):
+        if wanted and not full_body:
+            raise ScenarioError(option, "lipm", "a full-body run (--plant humanoid)")
+    if args.video is not None:
+        from humanoid_rmpc.app.video import check_fps
+
+        check_fps(args.fps)
+    if args.video is not None or args.snapshot is not None:
+        from humanoid_rmpc.app.render import check_offscreen
+
+        check_offscreen("--video" if args.video is not None else "--snapshot")
+    plant, view, stream = None, None, None
+    if args.view:
+        from humanoid_rmpc.app.runner import make_plant
+        from humanoid_rmpc.app.viewer import Pacer, check_display, open_view
+
+        Pacer(args.speed)  # checks --speed
+        check_display()
+        plant = make_plant(setup)
+        view = open_view(setup, plant, args.speed)
+    if args.spawn:
+        from humanoid_rmpc.app.recording import LiveRecording
+
+        stream = LiveRecording(setup, robot=getattr(plant, "robot", None))
+    return plant, view, stream
 
 
 def _verdict(summary: dict, args: argparse.Namespace) -> str:
@@ -176,7 +231,7 @@ def _verdict(summary: dict, args: argparse.Namespace) -> str:
         else:
             cop += f" (min margin {margin * 1e3:+.1f} mm)"
     status = "completed" if summary["completed"] else summary["stop_reason"]
-    keys = ("summary", "plot", "rrd", "snapshot")
+    keys = ("summary", "plot", "rrd", "snapshot", "video")
     files = [f"{k}: {getattr(args, k)}" for k in keys if getattr(args, k)]
     who = f"{summary['scenario']} ({summary['scheme'].upper()}-MPC, {summary['plant']})"
     out = f"{who}: {status}; {cop}."
