@@ -84,13 +84,17 @@ class FrameRenderer:
         self.data.qpos[:] = self.result.log["qpos"][k]
         mujoco.mj_forward(self.model, self.data)
 
+    def side_scene(self, k: int) -> None:
+        """The renderer's scene: the robot at tick k seen by the side camera (no overlay)."""
+        self._pose(k)
+        self.side.lookat[:] = [*self.result.log["com"][k], self.side_target]
+        self.renderer.update_scene(self.data, self.side)
+
     def side_view(self, k: int) -> np.ndarray:
         """(height, width, 3) uint8: the whole robot at tick k, see through, with the overlay."""
-        self._pose(k)
         self.model.geom_rgba[self.geoms, 3] = SIDE_ALPHA * self.opacity
         try:
-            self.side.lookat[:] = [*self.result.log["com"][k], self.side_target]
-            self.renderer.update_scene(self.data, self.side)
+            self.side_scene(k)
             draw(self.renderer.scene, frame_at(self.result, k))
             return self.renderer.render().copy()
         finally:

@@ -13,8 +13,8 @@ from humanoid_rmpc.app.palette import rgb01
 from humanoid_rmpc.app.render import SCALE_LENGTH, frame_renderer
 
 LEGEND = (
-    ("support", "support polygon 𝒫"),
-    ("tightened", "𝒫 ⊖ 𝒩 ⊖ KZ"),
+    ("support", "support polygon P"),
+    ("tightened", "P ⊖ N ⊖ KZ"),
     ("cop", "measured CoP"),
     ("capture_point", "CP ξ"),
     ("com", "CoM"),
