@@ -1,10 +1,12 @@
-"""Run every shipped scenario with every scheme on its plant(s) and print the README's table.
+"""Run every shipped scenario with every scheme on its plant and print the README's table.
 
 Usage: python benchmarks/scenario_table.py [--plants lipm,humanoid] [SCENARIO.toml ...]
 
-A paper scenario (paper_s*) runs on both plants; the others on the plant their file names.
-Each cell: "ok" (completed, CoP inside 𝒫 at every tick), "falls t s" or "CoP out", with the
-minimum CoP margin [mm] and the number of relaxed MPC periods.
+Each scenario runs on the plant its file names (the paper's scenarios on the full body are the
+humanoid_s* files); ``--plants`` keeps the rows of those plants only. Each row names the
+scenario and its description; each cell: "ok" (completed, CoP inside 𝒫 at every tick), "falls
+t s" or "CoP out", with the minimum CoP margin [mm] and the number of relaxed MPC periods. The
+README's table is this script's output, pasted unchanged.
 """
 
 from __future__ import annotations
@@ -49,16 +51,17 @@ def main() -> None:
     print("| --- | --- | --- | --- | --- |")
     for path in paths:
         base = load_scenario(path)
-        kinds = ("lipm", "humanoid") if base.name.startswith("paper_") else (base.plant.kind,)
-        for plant in (k for k in kinds if k in plants):
-            cells = []
-            for scheme in ("ol", "cl", "rcl"):
-                try:
-                    setup = build_setup(base.with_overrides(scheme, plant))
-                    cells.append(cell(summarize(run(setup))))
-                except HumanoidRmpcError as exc:
-                    cells.append(f"n/a ({exc})")
-            print(f"| `{base.name}` | {plant} | " + " | ".join(cells) + " |", flush=True)
+        if base.plant.kind not in plants:
+            continue
+        cells = []
+        for scheme in ("ol", "cl", "rcl"):
+            try:
+                setup = build_setup(base.with_overrides(scheme, None))
+                cells.append(cell(summarize(run(setup))))
+            except HumanoidRmpcError as exc:
+                cells.append(f"n/a ({exc})")
+        row = f"| `{base.name}` — {base.description} | {base.plant.kind} | " + " | ".join(cells)
+        print(row + " |", flush=True)
 
 
 if __name__ == "__main__":

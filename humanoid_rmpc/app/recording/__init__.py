@@ -176,9 +176,9 @@ class LiveRecording(RunObserver):
     """Streams the recording while the run goes, one MPC period at a time (``run --spawn``).
     ``connect(rec)`` attaches the stream to its sink: by default a spawned viewer."""
 
-    def __init__(self, setup, robot=None, connect=spawn_viewer) -> None:
+    def __init__(self, setup, robot=None, connect=None) -> None:
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=uuid.uuid4())
-        connect(self.rec)
+        (connect or spawn_viewer)(self.rec)
         if robot is None and setup.scenario.plant.kind != "lipm":
             robot = load_run_robot(setup)
         self.recorder = Recorder(self.rec, setup, robot)

@@ -30,9 +30,10 @@ def ring(polygon: Polytope, z: float = 0.0) -> np.ndarray:
 
 
 def send_points(rec: rr.RecordingStream, path: str, times: np.ndarray, xyz: np.ndarray) -> None:
-    """One point per time; rows with a non-finite coordinate (no measurement) are left empty."""
+    """One point per time; rows with a non-finite coordinate (no measurement) are left empty
+    (so nothing is shown then, also when a log is sent in pieces)."""
     ok = np.all(np.isfinite(xyz), axis=1)
-    if not ok.any():
+    if len(ok) == 0:
         return
     columns = rr.Points3D.columns(positions=xyz[ok]).partition(ok.astype(int))
     rec.send_columns(path, indexes=[durations(times)], columns=columns, strict=True)
@@ -41,10 +42,10 @@ def send_points(rec: rr.RecordingStream, path: str, times: np.ndarray, xyz: np.n
 def send_arrows(
     rec: rr.RecordingStream, path: str, times: np.ndarray, origins: np.ndarray, vectors: np.ndarray
 ) -> None:
-    """One arrow per time where ``vectors`` is finite and non-zero, none elsewhere."""
+    """One arrow per time where ``vectors`` is finite and non-zero, an empty row elsewhere."""
     ok = np.all(np.isfinite(vectors), axis=1) & np.all(np.isfinite(origins), axis=1)
     ok &= np.linalg.norm(np.nan_to_num(vectors), axis=1) > 0.0
-    if not ok.any():
+    if len(ok) == 0:
         return
     arrows = rr.Arrows3D.columns(origins=origins[ok], vectors=vectors[ok]).partition(ok.astype(int))
     rec.send_columns(path, indexes=[durations(times)], columns=arrows, strict=True)
