@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import os
 import tomllib
 from pathlib import Path
 
 import pytest
+
+# Offscreen rendering (snapshot, video tests) through EGL, chosen before any test imports
+# MuJoCo: its default GLFW needs a display, which CI does not have.
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"

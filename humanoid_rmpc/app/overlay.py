@@ -3,7 +3,8 @@
 arrow (``PUSH_SCALE`` m per N), in the colours of :mod:`humanoid_rmpc.app.palette`.
 
 One drawing for every picture of the full body: the snapshot and the video draw a logged tick
-(:func:`frame_at`), the live viewer the tick that was just simulated (:func:`live_frame`).
+(:func:`frame_at`), the live viewer the tick that was just simulated (``LiveView.frame`` in
+:mod:`humanoid_rmpc.app.viewer`).
 """
 
 from __future__ import annotations

@@ -31,7 +31,15 @@ SCALE_LENGTH = 0.1  # [m] the ruler in the top view
 def open_renderer(model: mujoco.MjModel, height: int, width: int, option: str) -> mujoco.Renderer:
     """A MuJoCo offscreen renderer, or a one-line error naming ``option`` and ``MUJOCO_GL``."""
     import os
+    import sys
 
+    gl = os.environ.get("MUJOCO_GL", "glfw").lower()
+    no_display = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    if gl == "glfw" and no_display and sys.platform.startswith("linux"):  # GLFW would abort
+        raise HumanoidRmpcError(
+            f"{option}: MuJoCo renders through GLFW (MUJOCO_GL unset or glfw) and there is no "
+            "display; expected MUJOCO_GL=egl or MUJOCO_GL=osmesa"
+        )
     try:
         return mujoco.Renderer(model, height, width)
     except Exception as exc:  # no offscreen OpenGL here (no EGL / OSMesa library, no device)

@@ -27,11 +27,11 @@ from humanoid_rmpc.app.controller import (
     horizon_polygons,
 )
 from humanoid_rmpc.app.observer import RunObserver
+from humanoid_rmpc.app.plants import make_plant
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput, MpcSolution
 from humanoid_rmpc.control.tracking import TrackingController
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.sim.disturbance import DisturbanceSchedule
-from humanoid_rmpc.sim.lipm_plant import LipmPlant
 from humanoid_rmpc.sim.plant import Measurement, Plant, TickCommand
 
 # Per-tick series of a run's log, with their shapes per tick.
@@ -65,33 +65,6 @@ class RunResult:
     stop_reason: str
     wall_time: float  # [s]
     mpc_inputs: tuple = ()  # every period's MpcInput, when run(..., keep_mpc_inputs=True)
-
-
-def make_plant(setup: ControllerSetup) -> Plant:
-    s = setup.scenario
-    if s.plant.kind == "lipm":
-        start = setup.plan.desired_cop(0.0)
-        u = s.uncertainty
-        error = None
-        if s.plant.model_error:
-            # −n ∈ 𝒩 and the plant realises p + n: g = n is drawn in −𝒩.
-            error = (
-                -np.array([u.model_error_x[1], u.model_error_y[1]]),
-                -np.array([u.model_error_x[0], u.model_error_y[0]]),
-            )
-        return LipmPlant(
-            s.robot.mass,
-            s.robot.com_height,
-            setup.omega,
-            s.timing.tau,
-            start,
-            s.plant.divergence,
-            model_error=error,
-            seed=s.plant.seed,
-        )
-    from humanoid_rmpc.sim.humanoid_setup import make_humanoid_plant
-
-    return make_humanoid_plant(setup)
 
 
 def _state(m: Measurement) -> np.ndarray:

@@ -1,0 +1,47 @@
+"""Events read from a run's log: push intervals, and touchdowns measured from the soles' normal
+forces on the full body, where the plan says the feet land."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from humanoid_rmpc.app.controller import build_setup
+from humanoid_rmpc.app.events import push_intervals, run_events
+from humanoid_rmpc.app.runner import run
+from humanoid_rmpc.scenario.schema import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_push_intervals_start_and_end_on_ticks():
+    t = np.arange(10) * 0.005
+    push = np.zeros((10, 2))
+    push[2:5] = [3.0, 4.0]
+    push[7:] = [0.0, -1.0]  # still pushing at the end of the log
+    expected = [(0.01, 0.025, 5.0), (0.035, 0.05, 1.0)]
+    assert push_intervals(t, push) == [pytest.approx(e, abs=1e-12) for e in expected]
+    assert push_intervals(t, np.zeros((10, 2))) == []
+
+
+def test_measured_touchdowns_are_the_planned_landings():
+    """Walking in place (2.3 s: one step of each foot): each measured touchdown is a sole
+    landing at the plan's landing time, a few ms early (the swing sole is aimed slightly below
+    the floor, see ``humanoid_plant``), and no other touchdown is reported."""
+    scenario = replace(load_scenario(ROOT / "scenarios/walk_in_place.toml"), duration=3.1)
+    result = run(build_setup(scenario))
+    assert result.completed
+    plan = result.setup.plan
+    planned = [
+        (phase.end, "right" if phase.support == "left" else "left")
+        for phase in plan.phases
+        if phase.land is not None and phase.end <= 3.1
+    ]
+    assert len(planned) == 2
+    measured = [(e.time, e.text.split()[1]) for e in run_events(result) if e.kind == "touchdown"]
+    assert [side for _, side in measured] == [side for _, side in planned]
+    for (when, _), (landing, _) in zip(measured, planned, strict=True):
+        assert landing - 0.03 <= when <= landing + 0.005, (when, landing)
