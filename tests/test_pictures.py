@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from humanoid_rmpc.app.events import push_intervals
+from humanoid_rmpc.app.overlay import frame_at, push_arrow
 from humanoid_rmpc.app.palette import COLOURS, rgb01
 from humanoid_rmpc.app.plot import figure
 from humanoid_rmpc.app.render import frame_renderer
@@ -28,6 +29,13 @@ def colour_mask(image: np.ndarray, name: str, tolerance: int = 40) -> np.ndarray
     """Pixels within ``tolerance`` (per channel) of the palette colour ``name``."""
     diff = np.abs(image.astype(int) - np.array(COLOURS[name]))
     return np.all(diff <= tolerance, axis=-1)
+
+
+def segment_distance(p, a, b) -> float:
+    """Distance [m] of point p to the segment ab."""
+    ab = b - a
+    s = np.clip(np.dot(p - a, ab) / np.dot(ab, ab), 0.0, 1.0)
+    return float(np.linalg.norm(p - (a + s * ab)))
 
 
 def pixel_of(extent, size, xy) -> tuple[float, float]:
@@ -76,13 +84,16 @@ def test_video_top_view_shows_the_cop_where_it_was_measured(video):
         rows, cols = np.nonzero(red)
         col, row = pixel_of(extent, (w, h), log["cop"][k])
         assert abs(cols.mean() - col) < 3.0 and abs(rows.mean() - row) < 3.0  # ≈ 2.4 mm a px
+        pushing = 1.0 - 1e-9 <= log["time"][k] < 1.2
         support = result.setup.plan.phases[int(log["phase"][k])].polygon.vertices()
+        arrow = push_arrow(frame_at(result, k), on_ground=True)
         for mid in (support + np.roll(support, -1, axis=0)) / 2:  # the grey outline, not floor
+            if arrow is not None and segment_distance(mid, arrow[0][:2], arrow[1][:2]) < 0.02:
+                continue  # under the push arrow
             col, row = pixel_of(extent, (w, h), mid)
             patch = top[int(row) - 2 : int(row) + 3, int(col) - 2 : int(col) + 3].astype(int)
             grey = np.abs(patch[..., 0] - patch[..., 2]) < 25  # the floor is blue: B − R ≈ 85
             assert grey.any(), (log["time"][k], mid)
-        pushing = 1.0 - 1e-9 <= log["time"][k] < 1.2
         assert (colour_mask(top, "push").sum() > 100) == pushing, log["time"][k]
 
 
@@ -158,7 +169,7 @@ def test_figure_marks_the_fall():
 
 def test_overlay_uses_the_palette(pushed_standing):
     """The geoms drawn into a MuJoCo scene carry the palette's colours (same as the figure)."""
-    from humanoid_rmpc.app.overlay import draw, frame_at
+    from humanoid_rmpc.app.overlay import draw
 
     with frame_renderer(pushed_standing, (64, 64)) as frames:
         scene = mujoco.MjvScene(frames.model, maxgeom=100)
@@ -167,3 +178,23 @@ def test_overlay_uses_the_palette(pushed_standing):
         colours = {tuple(np.round(scene.geoms[i].rgba[:3], 4)) for i in range(scene.ngeom)}
     for name in ("support", "tightened", "cop", "capture_point", "com", "push"):
         assert tuple(np.round(np.array(rgb01(name), np.float32), 4)) in colours, name
+
+
+def test_long_push_arrow_reaches_the_com(pushed_standing):
+    """A 230 N push is a 2.3 m arrow, longer than the top view: it is drawn from the edge of
+    the view up to the CoM (MuJoCo drew nothing for an arrow geom that long)."""
+    from dataclasses import replace
+
+    log = dict(pushed_standing.log)
+    log["push"] = log["push"].copy()
+    k = 100
+    log["push"][k] = [125.0, 196.0]  # [N]
+    result = replace(pushed_standing, log=log)
+    with frame_renderer(result, (480, 400)) as frames:
+        image, extent = frames.top_view(k), frames.top_extent(k)
+    cyan = colour_mask(image, "push")
+    direction = np.array([125.0, 196.0]) / np.hypot(125.0, 196.0)
+    com = log["com"][k]
+    for distance in (0.08, 0.2, 0.35):  # [m] behind the CoM along the push, inside the view
+        col, row = pixel_of(extent, (480, 400), com - distance * direction)
+        assert cyan[int(row) - 3 : int(row) + 4, int(col) - 3 : int(col) + 4].any(), distance

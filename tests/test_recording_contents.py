@@ -60,7 +60,7 @@ def test_event_log_of_a_walk(walk):
     result, rec = walk
     entries = text_log(rec)
     assert [e for e in entries if "push starts" in e[1]] == [
-        (ns(7.0), "push starts: f = (+0.0, +35.6) N", "INFO")
+        (ns(7.0), "push starts: f = (+0.0, +35.6) N, peak 35.6 N", "INFO")
     ]
     assert not [e for e in entries if "push ends" in e[1] or e[2] != "INFO"]
     landings = [p.end for p in result.setup.plan.phases if p.land is not None and p.end <= 12.0]

@@ -71,9 +71,8 @@ def run_events(result) -> list[Event]:
     for start, end, peak in push_intervals(t, log["push"]):
         k = int(np.searchsorted(t, start))
         fx, fy = log["push"][k]
-        events.append(
-            Event(start, "push_start", f"push starts: f = ({fx:+.1f}, {fy:+.1f}) N", "info")
-        )
+        text = f"push starts: f = ({fx:+.1f}, {fy:+.1f}) N, peak {peak:.1f} N"
+        events.append(Event(start, "push_start", text, "info"))
         if end <= t[-1] + 1e-12:
             events.append(Event(end, "push_end", f"push ends (peak {peak:.1f} N)", "info"))
     relaxed = log["mpc_relaxed"].astype(bool)

@@ -19,6 +19,7 @@ from humanoid_rmpc.app.palette import rgba01
 PUSH_SCALE = 0.01  # [m/N] push arrow length per newton
 GROUND_LIFT = 0.003  # [m] overlays sit this far above the floor (no z-fighting)
 ARROW_LIFT = 0.02  # [m] height of the push arrow drawn on the ground (seen from above)
+HEAD_LENGTH = 0.06  # [m] of the push arrow's head
 
 
 @dataclass(frozen=True)
@@ -101,7 +102,19 @@ def draw(scene: mujoco.MjvScene, frame: OverlayFrame, push_on_ground: bool = Fal
     _add(scene, sphere, [0.012] * 3, [*frame.com, z], rgba01("com"))
     arrow = push_arrow(frame, push_on_ground)
     if arrow is not None:
-        _segment(scene, mujoco.mjtGeom.mjGEOM_ARROW, 0.01, *arrow, rgba01("push"))
+        _arrow(scene, *arrow, rgba01("push"))
+
+
+def _arrow(scene, start: np.ndarray, end: np.ndarray, rgba) -> None:
+    """A capsule shaft and a short arrow head at ``end``: MuJoCo draws nothing for an arrow
+    geom longer than about the model's extent (a 2 m push arrow vanished), a capsule of any
+    length."""
+    length = float(np.linalg.norm(end - start))
+    head = min(HEAD_LENGTH, length)
+    neck = end - (end - start) * (head / length)
+    if length > head:
+        _segment(scene, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.006, start, neck, rgba)
+    _segment(scene, mujoco.mjtGeom.mjGEOM_ARROW, 0.012, neck, end, rgba)
 
 
 def draw_scale_bar(scene: mujoco.MjvScene, origin, length: float, rgba) -> None:

@@ -161,7 +161,11 @@ def open_view(setup, plant, speed: float = 1.0) -> LiveView:
     import mujoco.viewer
 
     pacer = Pacer(speed)
-    handle = mujoco.viewer.launch_passive(plant.model, plant.data, show_left_ui=False)
+    handle = mujoco.viewer.launch_passive(
+        plant.model, plant.data, show_left_ui=False, show_right_ui=False
+    )  # Tab and Shift+Tab show MuJoCo's panels
+    with handle.lock():  # see through the robot: the overlay lies on the floor under it
+        handle.opt.flags[mujoco.mjtVisFlag.mjVIS_TRANSPARENT] = True
     handle.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
     handle.cam.trackbodyid = plant.robot.root_body_id
     handle.cam.distance, handle.cam.elevation, handle.cam.azimuth = 3.0, -15.0, 150.0
