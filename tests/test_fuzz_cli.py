@@ -413,6 +413,18 @@ OPTIONS = [
         [LIPM, "--plot", "{out}/f.png", "--snapshot", "{out}/f.png"],
         "--snapshot",
     ),
+    ("video suffix", [LIPM, "--video", "{out}/v.avi"], "--video"),
+    ("video is a directory", [LIPM, "--video", "{tmp}/dir.mp4"], "--video"),
+    ("video of a LIPM run", [LIPM, "--video", "{out}/v.mp4"], "--video"),
+    ("view of a LIPM run", [LIPM, "--view"], "--view"),
+    ("fps zero", [LIPM, "--video", "{out}/v.mp4", "--fps", "0"], "--fps"),
+    ("fps NaN", [LIPM, "--video", "{out}/v.mp4", "--fps", "nan"], "--fps"),
+    ("fps too high", [LIPM, "--video", "{out}/v.mp4", "--fps", "1e6"], "--fps"),
+    ("fps not a number", [LIPM, "--video", "{out}/v.mp4", "--fps", "fast"], "--fps"),
+    ("fps without a video", [LIPM, "--fps", "30"], "--fps"),
+    ("speed negative", [LIPM, "--view", "--speed", "-1"], "--speed"),
+    ("speed infinite", [LIPM, "--view", "--speed", "inf"], "--speed"),
+    ("speed without the view", [LIPM, "--speed", "2"], "--speed"),
     ("bad scheme", [LIPM, "--scheme", "xl"], "--scheme"),
     ("bad plant", [LIPM, "--plant", "robot"], "--plant"),
     ("set without =", [LIPM, "--set", "duration_s"], "--set"),
@@ -457,7 +469,10 @@ def test_an_unwritable_directory_is_refused_before_the_run(tmp_path, capsys):
     )
 
 
-def test_a_snapshot_without_offscreen_gl_is_refused_before_the_run(tmp_path, capsys, monkeypatch):
+@pytest.mark.parametrize(("option", "name"), [("--snapshot", "s.png"), ("--video", "v.mp4")])
+def test_a_picture_without_offscreen_gl_is_refused_before_the_run(
+    tmp_path, capsys, monkeypatch, option, name
+):
     import mujoco
 
     def no_gl(*args, **kwargs):
@@ -465,8 +480,8 @@ def test_a_snapshot_without_offscreen_gl_is_refused_before_the_run(tmp_path, cap
 
     monkeypatch.setattr(mujoco, "Renderer", no_gl)
     out = tmp_path / "out"
-    args = ["run", WALK, "--quiet", "--snapshot", str(out / "s.png"), *_outputs(out)]
-    _check(args, "--snapshot", out, capsys)
+    args = ["run", WALK, "--quiet", option, str(out / name), *_outputs(out)]
+    _check(args, option, out, capsys)
 
 
 # ---- through a real process: a named pipe must not hang, encodings, deep nesting ---------------

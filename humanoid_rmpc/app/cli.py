@@ -26,6 +26,8 @@ from humanoid_rmpc.app.cli_scenario import (
 )
 from humanoid_rmpc.errors import HumanoidRmpcError, ScenarioError
 
+FPS = 30.0  # [Hz] --video's default frame rate
+SPEED = 1.0  # [-] --view's default simulated seconds per wall-clock second
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "paper_s1_shift.toml"
 
 
@@ -47,6 +49,15 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", type=Path, help="write the paper-style figure (PNG) here")
     run.add_argument("--rrd", type=Path, help="write a Rerun recording here")
     run.add_argument("--snapshot", type=Path, help="render frames of a full-body run (PNG) here")
+    run.add_argument("--video", type=Path, help="render a video of a full-body run (MP4) here")
+    run.add_argument("--fps", type=float, help=f"frames per second of --video (default {FPS:g})")
+    run.add_argument(
+        "--view", action="store_true", help="watch the full body live in MuJoCo's viewer"
+    )
+    run.add_argument(
+        "--speed", type=float, help=f"--view: simulated s per wall s (default {SPEED:g})"
+    )
+    run.add_argument("--spawn", action="store_true", help="stream the recording to a Rerun viewer")
     run.add_argument(
         "--quiet",
         action="store_true",
@@ -70,7 +81,26 @@ def _outputs(args: argparse.Namespace) -> dict[str, tuple[Path | None, tuple[str
         "--plot": (args.plot, (".png",)),
         "--rrd": (args.rrd, (".rrd",)),
         "--snapshot": (args.snapshot, (".png",)),
+        "--video": (args.video, (".mp4",)),
     }
+
+
+def _check_live_options(args: argparse.Namespace) -> None:
+    """``--fps`` and ``--speed``: a number in range, and only with the option they tune (a
+    value given to nothing is a mistake the user would not see). Defaults filled in."""
+    from humanoid_rmpc.app.video import check_fps
+    from humanoid_rmpc.app.viewer import check_speed
+
+    for option, value, owner, given in (
+        ("--fps", args.fps, "--video", args.video is not None),
+        ("--speed", args.speed, "--view", args.view),
+    ):
+        if value is not None and not given:
+            raise ScenarioError(option, value, f"only together with {owner}")
+    args.fps = FPS if args.fps is None else args.fps
+    args.speed = SPEED if args.speed is None else args.speed
+    check_fps(args.fps)
+    check_speed(args.speed)
 
 
 def _margins(args: argparse.Namespace) -> int:
@@ -140,31 +170,29 @@ def _model_error(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if (args.snapshot is not None or args.video is not None) and not args.view:
+        import os
+
+        os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported
     from humanoid_rmpc.app.controller import build_setup
+    from humanoid_rmpc.app.observer import Observers
     from humanoid_rmpc.app.outputs import check_outputs
     from humanoid_rmpc.app.progress import progress_bar
     from humanoid_rmpc.app.runner import run
     from humanoid_rmpc.app.summary import exit_code, summarize, write_json_atomic
 
     check_outputs(_outputs(args))
-    if args.snapshot is not None:
-        import os
-
-        os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported
+    _check_live_options(args)
     scenario = scenario_from_args(args)
-    if args.snapshot is not None:
-        from humanoid_rmpc.app.snapshot import check_offscreen
-
-        if scenario.plant.kind != "humanoid":
-            raise ScenarioError(
-                "--snapshot", str(args.snapshot), "a full-body run (--plant humanoid)"
-            )
-        check_offscreen()
     setup = build_setup(scenario)
-    with progress_bar(scenario.duration, enabled=not args.quiet) as progress:
-        result = run(setup, progress=progress)
+    plant, view, stream = _live(args, setup)
+    observer = Observers(*(o for o in (view, stream) if o is not None))
+    with progress_bar(scenario.duration, enabled=not args.quiet and not args.view) as progress:
+        result = run(setup, plant=plant, progress=progress, observer=observer)
     summary = summarize(result)
     _report_wbc_failures(summary, args.quiet)
+    if stream is not None:
+        stream.finish(result)
     if args.plot is not None:
         from humanoid_rmpc.app.plot import plot_run
 
@@ -180,11 +208,18 @@ def _run(args: argparse.Namespace) -> int:
 
         render_snapshot(result, args.snapshot)
         summary["snapshot"] = str(args.snapshot)
+    if args.video is not None:
+        from humanoid_rmpc.app.video import render_video
+
+        render_video(result, args.video, args.fps)
+        summary["video"] = str(args.video)
     if args.summary is not None:
         write_json_atomic(args.summary, summary)
     if not args.quiet:
         print(json.dumps(summary, indent=2, allow_nan=False))
         print(_verdict(summary, args))
+    if view is not None:
+        view.hold()
     return exit_code(summary)
 
 
@@ -195,6 +230,36 @@ def _report_wbc_failures(summary: dict, quiet: bool) -> None:
         logging.getLogger("humanoid_rmpc").warning(
             "%d whole-body QPs failed in this run; the previous torques were held each time", count
         )
+
+
+def _live(args: argparse.Namespace, setup):
+    """(plant, live view, live recording) of ``--view`` / ``--spawn`` (None where not asked),
+    after the checks that need no simulation: full body, display, offscreen GL, rates."""
+    full_body = setup.scenario.plant.kind != "lipm"
+    for option, wanted in (
+        ("--view", args.view),
+        ("--video", args.video is not None),
+        ("--snapshot", args.snapshot is not None),
+    ):
+        if wanted and not full_body:
+            raise ScenarioError(option, "lipm", "a full-body run (--plant humanoid)")
+    if args.video is not None or args.snapshot is not None:
+        from humanoid_rmpc.app.render import check_offscreen
+
+        check_offscreen("--video" if args.video is not None else "--snapshot")
+    plant, view, stream = None, None, None
+    if args.view:
+        from humanoid_rmpc.app.plants import make_plant
+        from humanoid_rmpc.app.viewer import check_display, open_view
+
+        check_display()
+        plant = make_plant(setup)
+        view = open_view(setup, plant, args.speed)
+    if args.spawn:
+        from humanoid_rmpc.app.recording import LiveRecording
+
+        stream = LiveRecording(setup, robot=getattr(plant, "robot", None))
+    return plant, view, stream
 
 
 def _verdict(summary: dict, args: argparse.Namespace) -> str:
@@ -211,7 +276,7 @@ def _verdict(summary: dict, args: argparse.Namespace) -> str:
         else:
             cop += f" (min margin {margin * 1e3:+.1f} mm)"
     status = "completed" if summary["completed"] else summary["stop_reason"]
-    keys = ("summary", "plot", "rrd", "snapshot")
+    keys = ("summary", "plot", "rrd", "snapshot", "video")
     files = [f"{k}: {getattr(args, k)}" for k in keys if getattr(args, k)]
     who = f"{summary['scenario']} ({summary['scheme'].upper()}-MPC, {summary['plant']})"
     out = f"{who}: {status}; {cop}."

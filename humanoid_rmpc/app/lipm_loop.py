@@ -55,6 +55,9 @@ def run_lipm(
     cop_refs = np.empty((K, 2))
     solve_us = np.full(K, np.nan)
     relaxed = np.zeros(K, dtype=bool)
+    N = timing.horizon
+    cop_plan = np.full((K, N, 2), np.nan)  # [m] each period's p_ref^0..N−1
+    cp_plan = np.full((K, N + 1, 2), np.nan)  # [m] and ξ_ref^0..N
     zero_velocity = np.zeros((timing.horizon, 2))
     zero_velocity.setflags(write=False)
     x, reference = state, state.copy()  # tracker.reset(x, c): x_ref = x, p_ref = c
@@ -80,6 +83,9 @@ def run_lipm(
             break
         solve_us[k] = solution.solve_time_us
         relaxed[k] = solution.relaxed
+        cop_plan[k] = solution.cop_reference
+        predicted = solution.predicted  # (N + 1, axis, [c, ċ])
+        cp_plan[k] = predicted[:, :, 0] + predicted[:, :, 1] / setup.omega
         x_ref0, p_ref = solution.initial_reference, solution.cop_reference[0]
         starts[k], references[k], cop_refs[k] = x, x_ref0, p_ref
         x, reference = batch.end_of_period(k, x, x_ref0, p_ref)
@@ -127,17 +133,14 @@ def run_lipm(
         "desired_cop": np.repeat(horizons.desired[:periods], per, axis=0)[:ticks],
         "phase": tick_phase[:ticks],
     }
+    logged = done + 1 if stop.startswith("MPC failed") else periods  # a failed period: logged
     mpc_log = {
-        "mpc_time": np.arange(periods) * timing.mpc_period,
-        "mpc_solve_us": solve_us[:periods],
-        "mpc_relaxed": relaxed[:periods],
+        "mpc_time": np.arange(logged) * timing.mpc_period,
+        "mpc_solve_us": solve_us[:logged],
+        "mpc_relaxed": relaxed[:logged],
+        "mpc_cop_plan": cop_plan[:logged],
+        "mpc_cp_plan": cp_plan[:logged],
     }
-    if stop.startswith("MPC failed"):  # the failed period is logged as failed
-        mpc_log = {
-            "mpc_time": np.arange(done + 1) * timing.mpc_period,
-            "mpc_solve_us": solve_us[: done + 1],
-            "mpc_relaxed": relaxed[: done + 1],
-        }
     return complete_log(setup, log), mpc_log, stop, fell, (ticks * tau if fell else None), kept
 
 

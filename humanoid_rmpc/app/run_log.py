@@ -20,10 +20,25 @@ TICK_SERIES = {
     "desired_cop": (2,),  # p_d [m]
     "support_margin": (),  # signed distance of the CoP to 𝒫 [m], > 0 inside
     "tube_gauge": (),  # gauge of x − x_ref w.r.t. Z [-], ≤ 1 inside the tube
-    "push": (2,),  # [N]
+    "push": (2,),  # [N] scheduled, plus any push an observer measured (the viewer's drag)
     "phase": (),  # plan phase index
 }
 RECORDED = ("time", "com", "com_velocity", "cop", "cop_command", "push", "reference")
+# Per MPC period (index mpc_time): the QP's solve time, whether (29) was relaxed, and its plan
+# over the horizon: p_ref^0..N−1 and ξ_ref^0..N of the predicted x_ref^j (NaN when it failed).
+MPC_SERIES = ("mpc_time", "mpc_solve_us", "mpc_relaxed", "mpc_cop_plan", "mpc_cp_plan")
+
+
+def plan_rows(mpc_log: dict[str, list], solution, omega: float, N: int) -> None:
+    """Append one period's MPC plan (an ``MpcSolution``, or None when it failed): p_ref^j
+    (N, 2) and ξ_ref^j = c + ċ/ω (N + 1, 2) [m]."""
+    if solution is None:
+        mpc_log["mpc_cop_plan"].append(np.full((N, 2), np.nan))
+        mpc_log["mpc_cp_plan"].append(np.full((N + 1, 2), np.nan))
+        return
+    mpc_log["mpc_cop_plan"].append(solution.cop_reference.copy())
+    predicted = solution.predicted  # (N + 1, axis, [c, ċ])
+    mpc_log["mpc_cp_plan"].append(predicted[:, :, 0] + predicted[:, :, 1] / omega)
 
 
 def complete_log(setup: ControllerSetup, log: dict[str, np.ndarray]) -> dict[str, np.ndarray]:

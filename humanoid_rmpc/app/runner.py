@@ -13,6 +13,12 @@ A run ends at its duration, or fails: the plant falls, the MPC fails, the simula
 (:mod:`humanoid_rmpc.app.divergence`, computed once over the run's log): reported at the tick it
 left, while the run goes on until the plant's fall criterion (``plant.divergence_m``) so that the
 figure shows the divergence.
+
+An observer (:class:`~humanoid_rmpc.app.observer.RunObserver`: the live viewer, the live Rerun
+stream) watches the run: it may add a push of its own to the log (the viewer's mouse drag, which
+MuJoCo applies itself), sees every tick and every period, and may stop the run. An observer that
+needs the ticks (the viewer) makes the LIPM run tick by tick; one that only watches periods (the
+stream) gets the closed-form LIPM run's periods as soon as the run is computed.
 """
 
 from __future__ import annotations
@@ -26,7 +32,9 @@ from humanoid_rmpc.app.controller import ControllerSetup, build_mpc
 from humanoid_rmpc.app.divergence import divergence
 from humanoid_rmpc.app.horizon import RunHorizons
 from humanoid_rmpc.app.lipm_loop import run_lipm
-from humanoid_rmpc.app.run_log import RECORDED, TICK_SERIES, complete_log
+from humanoid_rmpc.app.observer import RunObserver
+from humanoid_rmpc.app.plants import make_plant
+from humanoid_rmpc.app.run_log import MPC_SERIES, RECORDED, TICK_SERIES, complete_log, plan_rows
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
 from humanoid_rmpc.control.tracking import TrackingController
 from humanoid_rmpc.errors import SolverError
@@ -34,7 +42,7 @@ from humanoid_rmpc.sim.disturbance import DisturbanceSchedule
 from humanoid_rmpc.sim.lipm_plant import LipmPlant
 from humanoid_rmpc.sim.plant import Measurement, Plant, TickCommand
 
-__all__ = ["TICK_SERIES", "RunResult", "make_plant", "run"]
+__all__ = ["MPC_SERIES", "TICK_SERIES", "RunResult", "make_plant", "run"]
 
 
 @dataclass(frozen=True)
@@ -51,33 +59,6 @@ class RunResult:
     failure: str | None = None  # the simulation itself failed (MuJoCo blew up), from the plant
 
 
-def make_plant(setup: ControllerSetup) -> Plant:
-    s = setup.scenario
-    if s.plant.kind == "lipm":
-        start = setup.plan.desired_cop(0.0)
-        u = s.uncertainty
-        error = None
-        if s.plant.model_error:
-            # −n ∈ 𝒩 and the plant realises p + n: g = n is drawn in −𝒩.
-            error = (
-                -np.array([u.model_error_x[1], u.model_error_y[1]]),
-                -np.array([u.model_error_x[0], u.model_error_y[0]]),
-            )
-        return LipmPlant(
-            s.robot.mass,
-            s.robot.com_height,
-            setup.omega,
-            s.timing.tau,
-            start,
-            s.plant.divergence,
-            model_error=error,
-            seed=s.plant.seed,
-        )
-    from humanoid_rmpc.sim.humanoid_setup import make_humanoid_plant
-
-    return make_humanoid_plant(setup)
-
-
 def _state(m: Measurement) -> np.ndarray:
     return np.column_stack([m.com[:2], m.com_velocity[:2]])
 
@@ -85,9 +66,10 @@ def _state(m: Measurement) -> np.ndarray:
 class _Loop:
     """One run's mutable state; ``run`` below is the only entry point."""
 
-    def __init__(self, setup: ControllerSetup, plant: Plant) -> None:
+    def __init__(self, setup: ControllerSetup, plant: Plant, observer: RunObserver) -> None:
         s = setup.scenario
-        self.setup, self.plant = setup, plant
+        self.setup, self.plant, self.observer = setup, plant, observer
+        self.stopped = False  # the observer asked to stop
         self.tau = s.timing.tau
         self.tracker = TrackingController(setup.omega, self.tau, setup.margins.gain)
         self.schedule = DisturbanceSchedule(
@@ -122,6 +104,7 @@ class _Loop:
                 support=support,
             )
             push = self.schedule.force(k)
+            other = self.observer.external_push()  # applied by the simulator itself (see run)
             reference = tracker.reference.copy()
             measurement = self.plant.step(command, push)
             if measurement.failure is not None:  # the tick's outcome is unknown: not logged
@@ -132,7 +115,7 @@ class _Loop:
             rows["com"].append(x[:, 0].copy())
             rows["com_velocity"].append(x[:, 1].copy())
             rows["cop_command"].append(cop)
-            rows["push"].append(push)
+            rows["push"].append(push if other is None else push + other)
             applied = measurement.cop
             rows["cop"].append(applied if applied is not None else np.full(2, np.nan))
             if record is not None:
@@ -141,6 +124,9 @@ class _Loop:
             tracker.advance()
             x = _state(measurement)
             if measurement.fell:
+                break
+            if not self.observer.tick(phase, measurement, rows["push"][-1]):
+                self.stopped = True
                 break
         if rows["time"]:
             self._finish_block(rows, phase)
@@ -174,21 +160,29 @@ def run(
     progress=None,
     closed_form: bool = True,
     keep_mpc_inputs: bool = False,
+    observer: RunObserver | None = None,
 ) -> RunResult:
-    """Simulate the scenario of ``setup`` to its end, a fall, or an MPC failure.
+    """Simulate the scenario of ``setup`` to its end, a fall, or an MPC failure (or until the
+    ``observer`` stops it).
 
     ``closed_form`` lets the LIPM run a period at a time (``app.lipm_loop``); ``keep_mpc_inputs``
     keeps each period's MPC problem data (for benchmarks and solver tests).
+
+    A push the ``observer`` reports (:meth:`RunObserver.external_push`: the viewer's drag, which
+    MuJoCo applies through ``xfrc_applied``) is added to the tick's logged push only; the plant
+    is not given it again, so it acts once, and the log holds it once.
     """
     plant = plant if plant is not None else make_plant(setup)
-    loop = _Loop(setup, plant)
+    observer = observer if observer is not None else RunObserver()
+    loop = _Loop(setup, plant, observer)
     mpc = build_mpc(setup)
     x = _state(plant.measure())
     start = time.perf_counter()
-    if closed_form and isinstance(plant, LipmPlant):
+    if closed_form and isinstance(plant, LipmPlant) and not observer.needs_ticks:
         log, mpc_log, stop, fell, fall_time, kept = run_lipm(
             setup, plant, mpc, loop.schedule, x, progress, keep_mpc_inputs
         )
+        _replay_periods(observer, log, mpc_log, setup.scenario.timing.ticks_per_mpc)
     else:
         log, mpc_log, stop, fell, fall_time, kept = _run_ticks(
             setup, loop, mpc, x, progress, keep_mpc_inputs
@@ -197,6 +191,9 @@ def run(
     if setup.scenario.plant.kind == "lipm":  # after a fall, the state after the fall's tick too
         after = (fall_time, _state(plant.measure())) if fell else None
         log["capture_point_margin"], diverged = divergence(setup, log, after)
+    if loop.stopped:
+        when = log["time"][-1] + setup.scenario.timing.tau  # [s]
+        stop = f"stopped at t = {when:.3f} s ({observer.stop_reason})"
     wall = time.perf_counter() - start
     log.update({key: np.asarray(value) for key, value in mpc_log.items()})
     log["mpc_failed"] = np.isnan(log["mpc_solve_us"])
@@ -220,6 +217,18 @@ def run(
     )
 
 
+def _replay_periods(observer: RunObserver, log: dict, mpc_log: dict, per: int) -> None:
+    """Hand a closed-form run's periods to ``observer`` one by one, as the tick path does."""
+    if type(observer) is RunObserver:
+        return
+    ticks = len(log["time"])
+    tick_keys = [key for key, value in log.items() if len(value) == ticks]
+    for k in range(len(mpc_log["mpc_time"])):
+        rows = {key: log[key][k * per : (k + 1) * per] for key in tick_keys}
+        if len(rows["time"]):
+            observer.period(rows, {key: value[k] for key, value in mpc_log.items()})
+
+
 def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_inputs):
     """The loop for any plant, stepped tick by tick."""
     timing = setup.scenario.timing
@@ -229,7 +238,7 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
     per = timing.ticks_per_mpc
     periods = -(-n_ticks // per)
     horizons = RunHorizons(setup, periods)
-    mpc_log: dict[str, list] = {"mpc_time": [], "mpc_solve_us": [], "mpc_relaxed": []}
+    mpc_log: dict[str, list] = {key: [] for key in MPC_SERIES}
     stop, fell, fall_time = "completed", False, None
     zero_velocity = np.zeros((timing.horizon, 2))
     kept: list[MpcInput] = []
@@ -254,13 +263,18 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
         except (MpcInfeasible, SolverError) as exc:
             mpc_log["mpc_solve_us"].append(np.nan)
             mpc_log["mpc_relaxed"].append(False)
+            plan_rows(mpc_log, None, setup.omega, timing.horizon)
             stop = f"MPC failed at t = {t:.3f} s ({exc.status})"
             break
         mpc_log["mpc_solve_us"].append(solution.solve_time_us)
         mpc_log["mpc_relaxed"].append(solution.relaxed)
+        plan_rows(mpc_log, solution, setup.omega, timing.horizon)
         tracker.reset(solution.initial_reference, solution.cop_reference[0])
         last = min(first + per, n_ticks)
         x, fell, fall_time = loop.tick_by_tick(x, first, last, int(horizons.phases[k]))
+        if loop.blocks and len(loop.blocks) == k + 1 and type(loop.observer) is not RunObserver:
+            rows = complete_log(setup, dict(loop.blocks[-1]))  # a copy with the derived series
+            loop.observer.period(rows, {key: value[-1] for key, value in mpc_log.items()})
         if progress is not None:
             progress(last, n_ticks)
         if loop.failure is not None:
@@ -268,5 +282,7 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
             break
         if fell:
             stop = f"fell at t = {fall_time:.3f} s"
+            break
+        if loop.stopped:
             break
     return loop.log(), mpc_log, stop, fell, fall_time, kept
