@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from humanoid_rmpc import __version__
+from humanoid_rmpc.app.cli_live import add_live_options, check_live_options, open_live
 from humanoid_rmpc.app.cli_scenario import (
     REFERENCE_COMMANDS,
     add_override_options,
@@ -24,10 +25,8 @@ from humanoid_rmpc.app.cli_scenario import (
     add_scenario_argument,
     scenario_from_args,
 )
-from humanoid_rmpc.errors import HumanoidRmpcError, ScenarioError
+from humanoid_rmpc.errors import HumanoidRmpcError
 
-FPS = 30.0  # [Hz] --video's default frame rate
-SPEED = 1.0  # [-] --view's default simulated seconds per wall-clock second
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "paper_s1_shift.toml"
 
 
@@ -49,15 +48,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", type=Path, help="write the paper-style figure (PNG) here")
     run.add_argument("--rrd", type=Path, help="write a Rerun recording here")
     run.add_argument("--snapshot", type=Path, help="render frames of a full-body run (PNG) here")
-    run.add_argument("--video", type=Path, help="render a video of a full-body run (MP4) here")
-    run.add_argument("--fps", type=float, help=f"frames per second of --video (default {FPS:g})")
-    run.add_argument(
-        "--view", action="store_true", help="watch the full body live in MuJoCo's viewer"
-    )
-    run.add_argument(
-        "--speed", type=float, help=f"--view: simulated s per wall s (default {SPEED:g})"
-    )
-    run.add_argument("--spawn", action="store_true", help="stream the recording to a Rerun viewer")
+    add_live_options(run)
     run.add_argument(
         "--quiet",
         action="store_true",
@@ -83,24 +74,6 @@ def _outputs(args: argparse.Namespace) -> dict[str, tuple[Path | None, tuple[str
         "--snapshot": (args.snapshot, (".png",)),
         "--video": (args.video, (".mp4",)),
     }
-
-
-def _check_live_options(args: argparse.Namespace) -> None:
-    """``--fps`` and ``--speed``: a number in range, and only with the option they tune (a
-    value given to nothing is a mistake the user would not see). Defaults filled in."""
-    from humanoid_rmpc.app.video import check_fps
-    from humanoid_rmpc.app.viewer import check_speed
-
-    for option, value, owner, given in (
-        ("--fps", args.fps, "--video", args.video is not None),
-        ("--speed", args.speed, "--view", args.view),
-    ):
-        if value is not None and not given:
-            raise ScenarioError(option, value, f"only together with {owner}")
-    args.fps = FPS if args.fps is None else args.fps
-    args.speed = SPEED if args.speed is None else args.speed
-    check_fps(args.fps)
-    check_speed(args.speed)
 
 
 def _margins(args: argparse.Namespace) -> int:
@@ -182,10 +155,10 @@ def _run(args: argparse.Namespace) -> int:
     from humanoid_rmpc.app.summary import exit_code, summarize, write_json_atomic
 
     check_outputs(_outputs(args))
-    _check_live_options(args)
+    check_live_options(args)
     scenario = scenario_from_args(args)
     setup = build_setup(scenario)
-    plant, view, stream = _live(args, setup)
+    plant, view, stream = open_live(args, setup)
     observer = Observers(*(o for o in (view, stream) if o is not None))
     with progress_bar(scenario.duration, enabled=not args.quiet and not args.view) as progress:
         result = run(setup, plant=plant, progress=progress, observer=observer)
@@ -230,36 +203,6 @@ def _report_wbc_failures(summary: dict, quiet: bool) -> None:
         logging.getLogger("humanoid_rmpc").warning(
             "%d whole-body QPs failed in this run; the previous torques were held each time", count
         )
-
-
-def _live(args: argparse.Namespace, setup):
-    """(plant, live view, live recording) of ``--view`` / ``--spawn`` (None where not asked),
-    after the checks that need no simulation: full body, display, offscreen GL, rates."""
-    full_body = setup.scenario.plant.kind != "lipm"
-    for option, wanted in (
-        ("--view", args.view),
-        ("--video", args.video is not None),
-        ("--snapshot", args.snapshot is not None),
-    ):
-        if wanted and not full_body:
-            raise ScenarioError(option, "lipm", "a full-body run (--plant humanoid)")
-    if args.video is not None or args.snapshot is not None:
-        from humanoid_rmpc.app.render import check_offscreen
-
-        check_offscreen("--video" if args.video is not None else "--snapshot")
-    plant, view, stream = None, None, None
-    if args.view:
-        from humanoid_rmpc.app.plants import make_plant
-        from humanoid_rmpc.app.viewer import check_display, open_view
-
-        check_display()
-        plant = make_plant(setup)
-        view = open_view(setup, plant, args.speed)
-    if args.spawn:
-        from humanoid_rmpc.app.recording import LiveRecording
-
-        stream = LiveRecording(setup, robot=getattr(plant, "robot", None))
-    return plant, view, stream
 
 
 def _verdict(summary: dict, args: argparse.Namespace) -> str:
