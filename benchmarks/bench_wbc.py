@@ -16,7 +16,7 @@ import numpy as np
 
 from humanoid_rmpc.plan.contacts import ContactTargets, standing_foot
 from humanoid_rmpc.robot.contact import measured_cop
-from humanoid_rmpc.robot.model import load_robot
+from humanoid_rmpc.robot.loading import load_robot
 from humanoid_rmpc.sim.humanoid_plant import HumanoidPlant
 from humanoid_rmpc.sim.plant import TickCommand
 from humanoid_rmpc.theory.invariant import deadbeat_gain

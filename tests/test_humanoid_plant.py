@@ -16,7 +16,7 @@ import pytest
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.plan.contacts import ContactTargets, FootTarget, standing_foot
 from humanoid_rmpc.robot.contact import sole_corners
-from humanoid_rmpc.robot.model import load_robot
+from humanoid_rmpc.robot.loading import load_robot
 from humanoid_rmpc.sim.humanoid_plant import HumanoidPlant
 from humanoid_rmpc.sim.plant import TickCommand
 from humanoid_rmpc.theory.invariant import deadbeat_gain

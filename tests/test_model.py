@@ -1,7 +1,12 @@
-"""The HRP-2-like model read by MuJoCo and Pinocchio: agreement, conversions, Jacobians, README."""
+"""Every robot read by MuJoCo and Pinocchio: agreement, conversions, Jacobians; hrp2_like's README.
+
+The agreement tests run on each robot of :mod:`humanoid_rmpc.robots` (hrp2_like from its MJCF,
+TALOS and G1 from example-robot-data's URDFs); the tests after them are about hrp2_like's files.
+"""
 
 from __future__ import annotations
 
+import copy
 import re
 from pathlib import Path
 
@@ -11,16 +16,24 @@ import pinocchio as pin
 import pytest
 
 from humanoid_rmpc.errors import ModelError
-from humanoid_rmpc.robot.model import DEFAULT_SCENE, RobotModel, load_robot
+from humanoid_rmpc.robot.loading import DEFAULT_SCENE, load_robot
+from humanoid_rmpc.robot.model import RobotModel
+from humanoid_rmpc.robots import ROBOT_NAMES
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 SCENES = sorted(MODELS.glob("*/scene.xml"))
 TOL = 1e-9  # [m], [kg]: the two libraries compute the same kinematics to rounding
 
 
+@pytest.fixture(scope="module", params=ROBOT_NAMES)
+def robot(request) -> RobotModel:
+    """Each robot in turn."""
+    return load_robot(request.param)
+
+
 @pytest.fixture(scope="module")
-def robot() -> RobotModel:
-    return load_robot()
+def hrp2() -> RobotModel:
+    return load_robot("hrp2_like")
 
 
 def random_state(robot: RobotModel, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -55,19 +68,28 @@ def free_joint_map(robot: RobotModel, qpos: np.ndarray) -> np.ndarray:
     return T
 
 
+SIZES = {  # (mass [kg], nq, nv, actuated joints)
+    "hrp2_like": (58.0, 37, 36, 30),
+    "talos": (90.272192, 37, 36, 30),  # the URDF's link masses summed; grippers locked
+    "g1": (33.34114202, 36, 35, 29),
+}
+
+
 def test_mass_and_sizes_agree(robot: RobotModel) -> None:
     m = robot.mj_model
-    assert robot.mass == pytest.approx(58.0, abs=TOL)
+    mass, nq, nv, nu = SIZES[robot.description.name]
+    assert robot.mass == pytest.approx(mass, abs=TOL)
     assert float(np.sum(m.body_mass)) == pytest.approx(robot.mass, abs=TOL)
     # same sizes; the known difference is the quaternion order, one extra coordinate per free joint
-    assert (robot.nq, robot.nv) == (m.nq, m.nv) == (37, 36)
+    assert (robot.nq, robot.nv) == (m.nq, m.nv) == (nq, nv)
     assert robot.nq - robot.nv == 1
-    assert robot.nu == m.nu == 30 == len(robot.joint_names)
+    assert robot.nu == m.nu == nu == len(robot.joint_names)
     assert set(robot.joint_names) == {m.joint(j).name for j in range(1, m.njnt)}
     assert robot.pin_model.gravity.linear == pytest.approx(m.opt.gravity)
 
 
-def test_stand_keyframe_places_com_over_the_sole_midpoint(robot: RobotModel) -> None:
+def test_stand_keyframe_places_com_over_the_sole_midpoint(hrp2: RobotModel) -> None:
+    robot = hrp2
     data = mj_kinematics(robot, robot.stand_qpos)
     com = data.subtree_com[0]
     soles = {side: data.site_xpos[sid] for side, sid in robot.sole_site_ids.items()}
@@ -93,11 +115,24 @@ def test_com_and_frames_agree_at_random_configurations(robot: RobotModel, seed: 
     com = pin.centerOfMass(robot.pin_model, pdata, q)
     pin.updateFramePlacements(robot.pin_model, pdata)
     assert np.max(np.abs(com - data.subtree_com[0])) < TOL
-    for name in ("left_sole", "right_sole", "torso", "head"):
+    m = robot.mj_model
+    sites = [m.site(i).name for i in range(m.nsite)]
+    assert {"left_sole", "right_sole"} <= set(sites)
+    for name in sites:
         placement = pdata.oMf[robot.frame_id(name)]
         sid = robot.site_id(name)
         assert np.max(np.abs(placement.translation - data.site_xpos[sid])) < TOL
         assert np.max(np.abs(placement.rotation - data.site_xmat[sid].reshape(3, 3))) < TOL
+    bodies = 0  # every moving body: its frame is Pinocchio's body frame of the same name
+    for b in range(1, m.nbody):
+        name = m.body(b).name
+        if m.body_jntnum[b] == 0 or not robot.pin_model.existFrame(name, pin.FrameType.BODY):
+            continue
+        placement = pdata.oMf[robot.pin_model.getFrameId(name, pin.FrameType.BODY)]
+        assert np.max(np.abs(placement.translation - data.xpos[b])) < TOL, name
+        assert np.max(np.abs(placement.rotation - data.xmat[b].reshape(3, 3))) < TOL, name
+        bodies += 1
+    assert bodies == robot.nu + 1  # one body per hinge, and the base
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -174,40 +209,41 @@ def test_mass_matrix_and_bias_forces_agree(robot: RobotModel, seed: int) -> None
     b_pin = pin.rnea(robot.pin_model, robot.pin_model.createData(), q, v, np.zeros(robot.nv))
     frame_rate = robot.a_to_mj(q, v, np.zeros(robot.nv))
     assert np.max(np.abs(frame_rate)) > 1e-3  # the correction matters at these velocities
-    assert np.max(np.abs(b_pin - T.T @ (data.qfrc_bias + M_mj @ frame_rate))) < 1e-8
+    assert np.max(np.abs(b_pin - T.T @ (data.qfrc_bias + M_mj @ frame_rate))) < 1e-9
     bias_mj = data.qfrc_bias + M_mj @ frame_rate
-    assert np.max(np.abs(b_pin - robot.force_from_mj(qpos, bias_mj))) < 1e-8
+    assert np.max(np.abs(b_pin - robot.force_from_mj(qpos, bias_mj))) < 1e-9
 
 
 @pytest.mark.parametrize("seed", range(3))
-def test_forward_dynamics_agree(seed: int) -> None:
+def test_forward_dynamics_agree(robot: RobotModel, seed: int) -> None:
     """Pinocchio's ABA with the actuator torques and joint damping gives MuJoCo's qacc.
 
-    The robot file alone (no floor, so no contact) is simulated; MuJoCo's qacc after mj_forward
-    is the explicit one (implicit damping acts inside the integrator only)."""
-    robot_only = load_robot(MODELS / "hrp2_like" / "hrp2_like.xml")
-    m = robot_only.mj_model
+    Contacts are disabled (the random base poses may put links through the floor); MuJoCo's
+    qacc after mj_forward is the explicit one (implicit damping acts inside the integrator only)."""
+    m = copy.deepcopy(robot.mj_model)
+    m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     rng = np.random.default_rng(400 + seed)
-    qpos, qvel = random_state(robot_only, rng)
-    tau = rng.uniform(-0.9, 0.9, robot_only.nu) * robot_only.torque_limits  # [N m]
+    qpos, qvel = random_state(robot, rng)
+    tau = rng.uniform(-0.9, 0.9, robot.nu) * robot.torque_limits  # [N m]
     data = mujoco.MjData(m)
     data.qpos[:], data.qvel[:] = qpos, qvel
-    data.ctrl[:] = robot_only.ctrl_from_joint_torques(tau)
+    data.ctrl[:] = robot.ctrl_from_joint_torques(tau)
     mujoco.mj_forward(m, data)
     assert data.ncon == 0
-    q, v = robot_only.q_from_mj(qpos), robot_only.v_from_mj(qpos, qvel)
-    tau_full = -robot_only.dof_damping * v  # [N m] viscous joint friction
-    tau_full[robot_only.actuated_v_indices] += tau
-    a = pin.aba(robot_only.pin_model, robot_only.pin_model.createData(), q, v, tau_full)
-    assert np.max(np.abs(robot_only.a_to_mj(q, v, a) - data.qacc)) < 1e-7
-    assert np.max(np.abs(robot_only.a_from_mj(qpos, qvel, data.qacc) - a)) < 1e-7
+    q, v = robot.q_from_mj(qpos), robot.v_from_mj(qpos, qvel)
+    tau_full = -robot.dof_damping * v  # [N m] viscous joint friction
+    tau_full[robot.actuated_v_indices] += tau
+    a = pin.aba(robot.pin_model, robot.pin_model.createData(), q, v, tau_full)
+    assert np.max(np.abs(robot.a_to_mj(q, v, a) - data.qacc)) < 1e-7
+    assert np.max(np.abs(robot.a_from_mj(qpos, qvel, data.qacc) - a)) < 1e-7
 
 
 def test_joint_torques_reach_the_right_joints(robot: RobotModel) -> None:
     """ctrl_from_joint_torques → MuJoCo qfrc_actuator lands on the dof of each named joint."""
     m = robot.mj_model
     dof_order = [robot.joint_names.index(m.joint(m.actuator_trnid[a, 0]).name) for a in range(m.nu)]
-    assert dof_order != sorted(dof_order)  # this model's actuator order is not its dof order
+    if robot.description.name == "hrp2_like":  # this model's actuator order is not its dof order
+        assert dof_order != sorted(dof_order)
     rng = np.random.default_rng(7)
     tau = rng.uniform(-0.9, 0.9, robot.nu) * robot.torque_limits  # [N m] within limits
     data = mujoco.MjData(m)
@@ -225,7 +261,8 @@ def test_joint_torques_reach_the_right_joints(robot: RobotModel) -> None:
         assert pin_joint.idx_v == robot.actuated_v_indices[k]
 
 
-def test_inertias_are_those_of_the_link_geoms(robot: RobotModel) -> None:
+def test_inertias_are_those_of_the_link_geoms(hrp2: RobotModel) -> None:
+    robot = hrp2
     m = robot.mj_model
     for b in range(1, m.nbody):
         name = m.body(b).name
@@ -331,7 +368,8 @@ def model_height(robot: RobotModel) -> float:
     return max(tops) - min(bottoms)
 
 
-def test_readme_tables_match_the_model(robot: RobotModel) -> None:
+def test_readme_tables_match_the_model(hrp2: RobotModel) -> None:
+    robot = hrp2
     readme = (MODELS / "hrp2_like" / "README.md").read_text()
     stand = mj_kinematics(robot, robot.stand_qpos)
     soles = [stand.site_xpos[sid] for sid in robot.sole_site_ids.values()]

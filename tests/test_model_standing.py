@@ -12,7 +12,8 @@ import pytest
 from scipy.spatial import ConvexHull
 
 from humanoid_rmpc.robot.contact import ground_height, measured_cop, sole_corners
-from humanoid_rmpc.robot.model import RobotModel, load_robot
+from humanoid_rmpc.robot.loading import load_robot
+from humanoid_rmpc.robot.model import RobotModel
 
 DURATION = 5.0  # [s]
 # PD gains per joint, proportional to its torque limit: a joint reaches its limit at a 1/15 rad

@@ -23,7 +23,8 @@ import rerun as rr
 from humanoid_rmpc.app.controller import build_setup
 from humanoid_rmpc.app.recording import PUSH_SCALE, ROBOT_RATE, record_run
 from humanoid_rmpc.app.runner import run
-from humanoid_rmpc.robot.model import load_robot, rotation_from_wxyz
+from humanoid_rmpc.robot.joint_map import rotation_from_wxyz
+from humanoid_rmpc.robot.loading import load_robot
 from humanoid_rmpc.scenario.schema import load_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"

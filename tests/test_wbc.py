@@ -21,7 +21,7 @@ from humanoid_rmpc.control.wbc import (
 from humanoid_rmpc.control.wbc_tasks import RobotTerms, find_frame
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.plan.contacts import ContactTargets, FootTarget, standing_foot
-from humanoid_rmpc.robot.model import load_robot
+from humanoid_rmpc.robot.loading import load_robot
 
 GRAVITY = 9.81  # [m/s²]
 COM_HEIGHT = 0.80  # [m]

@@ -1,8 +1,9 @@
 """Everything a run needs, built once from a validated scenario: ω, margins, plan, MPC, tracking.
 
-Building is where the theory meets the scenario: a W (or 𝒩) so large that 𝒫 ⊖ 𝒩 ⊖ KZ is empty
-for one of the plan's support polygons is reported here as a :class:`ScenarioError` naming the
-uncertainty field — before anything is simulated or written.
+Building is where the theory meets the scenario: the robot's constants come from its model,
+and a W (or 𝒩) so large that 𝒫 ⊖ 𝒩 ⊖ KZ is empty for one of the plan's support polygons is
+reported here as a :class:`ScenarioError` naming the uncertainty field — before anything is
+simulated or written.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from humanoid_rmpc.app.robot_params import resolve_robot
 from humanoid_rmpc.control.mpc import MpcWeights, RobustMpc
 from humanoid_rmpc.errors import EmptySetError, ScenarioError
 from humanoid_rmpc.plan.footsteps import FootstepPlan
@@ -48,6 +50,9 @@ def uncertainty_sets(scenario: Scenario, omega: float) -> tuple[Polytope, Polyto
 
 
 def build_setup(scenario: Scenario) -> ControllerSetup:
+    """Everything a run of ``scenario`` needs; its robot constants are completed from (and
+    checked against) the named robot's model first (:mod:`humanoid_rmpc.app.robot_params`)."""
+    scenario = resolve_robot(scenario)
     robot = scenario.robot
     omega = natural_frequency(robot.com_height, robot.gravity)
     W, N = uncertainty_sets(scenario, omega)

@@ -302,7 +302,7 @@ def _geom_archetype(m: mujoco.MjModel, g: int):
     """The rerun archetype of MuJoCo geom g in its body's frame, or None (plane, height field)."""
     import mujoco
 
-    from humanoid_rmpc.robot.model import rotation_from_wxyz
+    from humanoid_rmpc.robot.joint_map import rotation_from_wxyz
 
     kind = int(m.geom_type[g])
     size, pos = np.array(m.geom_size[g]), np.array(m.geom_pos[g])
@@ -465,9 +465,9 @@ def record_run(result: RunResult, path: Path, robot: RobotModel | None = None) -
             qpos = result.log.get("qpos")
             if qpos is not None:
                 if robot is None:
-                    from humanoid_rmpc.robot.model import load_robot
+                    from humanoid_rmpc.robot.loading import load_robot
 
-                    robot = load_robot()
+                    robot = load_robot(result.setup.scenario.robot.model)
                 log_robot(rec, robot.mj_model, result.log["time"], qpos)
         os.replace(partial, path)
     finally:

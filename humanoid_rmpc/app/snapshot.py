@@ -97,9 +97,9 @@ def render_snapshot(
     import matplotlib.pyplot as plt
     import mujoco
 
-    from humanoid_rmpc.robot.model import load_robot
+    from humanoid_rmpc.robot.loading import load_robot
 
-    robot = load_robot()
+    robot = load_robot(result.setup.scenario.robot.model)
     model = robot.mj_model
     body_geoms = list(robot.robot_geom_ids)
     alpha = {0: 0.45, 1: 0.0}  # side view: see through the robot; top view: ground only
@@ -112,9 +112,12 @@ def render_snapshot(
         raise HumanoidRmpcError(
             f"--snapshot: MuJoCo cannot render offscreen here ({exc})"
         ) from None
+    # framed for the robot's size: for hrp2_like (c_z = 0.8 m) the side view looks at 0.45 m
+    # from 2.2 m, the top view from 0.7 m
+    scale = result.setup.scenario.robot.com_height / 0.8
     side, top = mujoco.MjvCamera(), mujoco.MjvCamera()
-    side.distance, side.elevation, side.azimuth = 2.2, -30.0, 150.0
-    top.distance, top.elevation, top.azimuth = 0.7, -89.9, 90.0  # looking down, x up the image
+    side.distance, side.elevation, side.azimuth = 2.2 * scale, -30.0, 150.0
+    top.distance, top.elevation, top.azimuth = 0.7 * scale, -89.9, 90.0  # looking down, x up
     fig, axes = plt.subplots(2, len(times), figsize=(3.2 * len(times), 5.6), squeeze=False)
     for column, when in enumerate(times):
         k = int(np.clip(np.searchsorted(t, when), 0, len(t) - 1))
@@ -122,7 +125,7 @@ def render_snapshot(
         mujoco.mj_forward(model, data)
         for row, camera in enumerate((side, top)):
             model.geom_rgba[body_geoms, 3] = alpha[row]
-            camera.lookat[:] = [*log["com"][k], 0.45 if row == 0 else 0.0]
+            camera.lookat[:] = [*log["com"][k], 0.45 * scale if row == 0 else 0.0]
             renderer.update_scene(data, camera)
             _overlay(renderer.scene, result, k)
             axes[row, column].imshow(renderer.render())

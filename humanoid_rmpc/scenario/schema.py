@@ -1,7 +1,8 @@
 """The scenario file (TOML): every parameter of a run, with types, units and defaults in one place.
 
-A scenario names the robot and LIPM constants (Table I), the rates, the MPC scheme and weights of
-(28), the uncertainty sets W and 𝒩, the footstep plan, the disturbance schedule and the plant.
+A scenario names the robot (``robot.model``) and its LIPM constants (Table I; by default the
+model's), the rates, the MPC scheme and weights of (28), the uncertainty sets W and 𝒩, the
+footstep plan, the disturbance schedule and the plant.
 Units are part of the key names (``_s``, ``_m``, ``_kg``, ``_n``). See ``scenarios/*.toml``.
 """
 
@@ -14,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from humanoid_rmpc.errors import ScenarioError
+from humanoid_rmpc.robots import DEFAULT_ROBOT, ROBOT_NAMES
 from humanoid_rmpc.scenario.fields import Table, check_multiple
 from humanoid_rmpc.scenario.overrides import Path as OverridePath
 from humanoid_rmpc.scenario.overrides import apply_overrides
@@ -28,11 +30,17 @@ DISTURBANCE_KINDS = ("constant", "random_T", "random_tau")
 
 @dataclass(frozen=True)
 class RobotParams:
-    mass: float = 58.0  # [kg] m, Table I
-    com_height: float = 0.8  # [m] c^z, Table I
+    """The robot and its LIPM constants. ``None``: taken from the model of ``model`` when the
+    run is set up (``app.robot_params``); a value given must agree with the model. For the
+    default hrp2_like the model's values are Table I's: m = 58 kg, c^z = 0.8 m, 𝒫 = [−0.07, 0.07]
+    (a 0.24 × 0.14 m sole)."""
+
+    model: str = DEFAULT_ROBOT  # a robot of humanoid_rmpc.robots
+    mass: float | None = None  # [kg] m
+    com_height: float | None = None  # [m] c^z: the CoM above the soles at the stand keyframe
     gravity: float = 9.81  # [m/s^2] g, Table I
-    foot_length: float = 0.24  # [m] sole size along the foot's x axis
-    foot_width: float = 0.14  # [m] sole size along the foot's y axis (𝒫 = [-0.07, 0.07], Table I)
+    foot_length: float | None = None  # [m] sole size along the foot's x axis
+    foot_width: float | None = None  # [m] sole size along the foot's y axis
 
 
 @dataclass(frozen=True)
@@ -115,9 +123,9 @@ class DisturbancePhase:
 class PlantParams:
     kind: str = "lipm"  # "lipm" | "humanoid"
     divergence: float = 0.5  # [m] LIPM: CP this far outside 𝒫 counts as a fall
-    model: str = "models/hrp2_like/scene.xml"  # humanoid: MJCF scene, relative to the repository
     friction: float = 0.7  # humanoid: μ of the whole-body QP's friction cones [-]
-    fall_base_height: float = 0.45  # [m] humanoid: base below this height is a fall
+    # [m] humanoid: base below this height is a fall; None: the robot description's
+    fall_base_height: float | None = None
     settle: float = 0.5  # [s] humanoid: stand under the whole-body QP before the clock starts
     model_error: bool = False  # LIPM: realise a CoP error drawn uniformly in 𝒩 every τ
     seed: int = 0  # LIPM: seed of those draws
@@ -151,14 +159,19 @@ class Scenario:
         return out
 
 
+def _optional_number(t: Table, key: str, unit: str) -> float | None:
+    return t.number(key, unit=unit, positive=True) if t.has(key) else None
+
+
 def _robot(t: Table) -> RobotParams:
     d = RobotParams()
     out = RobotParams(
-        mass=t.number("mass_kg", d.mass, unit="kg", positive=True),
-        com_height=t.number("com_height_m", d.com_height, unit="m", positive=True),
+        model=t.choice("model", ROBOT_NAMES, d.model),
+        mass=_optional_number(t, "mass_kg", "kg"),
+        com_height=_optional_number(t, "com_height_m", "m"),
         gravity=t.number("gravity_m_s2", d.gravity, unit="m/s^2", positive=True),
-        foot_length=t.number("foot_length_m", d.foot_length, unit="m", positive=True),
-        foot_width=t.number("foot_width_m", d.foot_width, unit="m", positive=True),
+        foot_length=_optional_number(t, "foot_length_m", "m"),
+        foot_width=_optional_number(t, "foot_width_m", "m"),
     )
     t.finish()
     return out
@@ -318,14 +331,17 @@ def _disturbances(tables: list[Table]) -> tuple[DisturbancePhase, ...]:
 
 def _plant(t: Table) -> PlantParams:
     d = PlantParams()
+    if t.has("model"):
+        raise ScenarioError(
+            t.name("model"),
+            t.raw("model"),
+            f"the robot is named by robot.model now (one of {', '.join(ROBOT_NAMES)})",
+        )
     out = PlantParams(
         kind=t.choice("kind", PLANTS, d.kind),
         divergence=t.number("divergence_m", d.divergence, unit="m", positive=True),
-        model=t.string("model", d.model),
         friction=t.number("friction", d.friction, positive=True),
-        fall_base_height=t.number(
-            "fall_base_height_m", d.fall_base_height, unit="m", positive=True
-        ),
+        fall_base_height=_optional_number(t, "fall_base_height_m", "m"),
         settle=t.number("settle_s", d.settle, unit="s", nonnegative=True),
         model_error=t.boolean("model_error", d.model_error),
         seed=t.integer("seed", d.seed, minimum=0),

@@ -50,6 +50,9 @@ class HumanoidPlantConfig:
     fall_base_height: float = 0.45  # [m] base below this height: fallen (stand: 0.72 m)
     base_frame: str = "pelvis"
     torso_frame: str | None = "torso"
+    # joints whose name holds one of these words are legs (low posture weight); the others
+    # are the upper body (robots.description.RobotDescription.leg_joint_words)
+    leg_joint_words: tuple[str, ...] = ("hip", "knee", "ankle")
     touchdown_force: float = 0.05  # [N] a landing sole carrying more is on the floor
     touchdown_weight: float = 0.003  # [-] its load share until its planned touchdown (~2 N)
     wbc: WbcConfig = field(default_factory=WbcConfig)
@@ -96,7 +99,7 @@ class HumanoidPlant:
             find_frame(robot.pin_model, torso) if torso is not None else None,
             joint_damping=robot.dof_damping,
         )
-        legs = ("hip", "knee", "ankle")
+        legs = cfg.leg_joint_words
         upper_body = np.array([not any(w in name for w in legs) for name in robot.joint_names])
         self.wbc = WholeBodyController(
             self.terms,

@@ -1,15 +1,16 @@
 """Building the humanoid plant of a scenario, with the checks that tie the two together.
 
 The scenario's LIPM constants and plan must describe the robot that is simulated: the model's
-timestep is the scenario's sim_dt, its mass is the scenario's m (the push conversion (27) and
-the margins use it), and the plan's initial soles are where the model's ``stand`` keyframe puts
-them. Each mismatch is a one-line :class:`ScenarioError` naming the field.
+timestep is the scenario's sim_dt, and the plan's initial soles are where the model's ``stand``
+keyframe puts them (its mass, CoM height and soles were checked when the run was set up,
+``app.robot_params``). Each mismatch is a one-line :class:`ScenarioError` naming the field. The
+robot's description gives the plant its base and torso frames, its leg joints and its fall
+height.
 """
 
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -17,12 +18,10 @@ import numpy as np
 from humanoid_rmpc.control.wbc import WbcConfig
 from humanoid_rmpc.errors import ModelError, ScenarioError
 from humanoid_rmpc.plan.contacts import ContactTargets, standing_foot
-from humanoid_rmpc.robot.model import load_robot
+from humanoid_rmpc.robot.loading import load_robot
 from humanoid_rmpc.sim.humanoid_plant import HumanoidPlant, HumanoidPlantConfig
 from humanoid_rmpc.sim.plant import Measurement, TickCommand
 
-REPOSITORY = Path(__file__).resolve().parents[2]
-MASS_TOLERANCE = 0.01  # [-] relative
 FOOT_TOLERANCE = 1e-3  # [m]
 
 
@@ -57,28 +56,18 @@ class RecordedHumanoidPlant(HumanoidPlant):
         return self._record
 
 
-def _model_path(name: str) -> Path:
-    path = Path(name)
-    if not path.is_absolute() and not path.exists():
-        path = REPOSITORY / path
-    return path
-
-
 def make_humanoid_plant(setup) -> RecordedHumanoidPlant:
     s = setup.scenario
     try:
-        robot = load_robot(_model_path(s.plant.model))
+        robot = load_robot(s.robot.model)
     except ModelError as exc:
-        raise ScenarioError(
-            "plant.model", s.plant.model, f"a loadable robot model ({exc})"
-        ) from None
+        raise ScenarioError("robot.model", s.robot.model, f"a loadable robot ({exc})") from None
+    desc = robot.description
     timestep = float(robot.mj_model.opt.timestep)
     if abs(timestep - s.timing.sim_dt) > 1e-12:
         raise ScenarioError(
             "timing.sim_dt_s", s.timing.sim_dt, f"the model's timestep {timestep} s"
         )
-    if abs(robot.mass - s.robot.mass) > MASS_TOLERANCE * robot.mass:
-        raise ScenarioError("robot.mass_kg", s.robot.mass, f"the model's mass {robot.mass:.2f} kg")
     data = mujoco.MjData(robot.mj_model)
     data.qpos[:] = robot.stand_qpos
     mujoco.mj_kinematics(robot.mj_model, data)
@@ -92,7 +81,12 @@ def make_humanoid_plant(setup) -> RecordedHumanoidPlant:
             )
     config = HumanoidPlantConfig(
         tau=s.timing.tau,
-        fall_base_height=s.plant.fall_base_height,
+        fall_base_height=(
+            desc.fall_base_height if s.plant.fall_base_height is None else s.plant.fall_base_height
+        ),
+        base_frame=desc.base_frame,
+        torso_frame=desc.torso_frame,
+        leg_joint_words=desc.leg_joint_words,
         wbc=WbcConfig(friction=s.plant.friction),
     )
     plant = RecordedHumanoidPlant(robot, config)
