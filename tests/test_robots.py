@@ -108,7 +108,7 @@ def test_sole_contacts_are_those_of_hrp2_like(robot):
     reference = load_robot("hrp2_like").mj_model
     ref = reference.geom("left_sole_front_left")
     m = robot.mj_model
-    for side, geoms in robot.sole_geom_ids.items():
+    for geoms in robot.sole_geom_ids.values():
         assert len(geoms) == 4
         for g in geoms:
             geom = m.geom(g)
