@@ -1,0 +1,128 @@
+"""The paper's claims on TALOS and the G1 (scenarios/talos_*.toml, scenarios/g1_*.toml).
+
+The same controller as on hrp2_like, with each robot's ω, k, KZ and f_max following from its
+model. Scenario 2 on one foot: OL and RCL keep the measured CoP in the sole and the tracking
+error in the tube, CL loses (29) at the constant push and falls. Standing push recovery:
+pulses up to 92 % of the one-sole f_max are recovered. In every file W is the largest (to the mm
+or the newton) that (19) allows with the file's 𝒩, and that 𝒩 bounds what the runs measure.
+Walking 12 steps under random pushes within W: one seed here, 20 in the slow campaign.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from humanoid_rmpc.app.controller import build_setup
+from humanoid_rmpc.app.model_error import measure
+from humanoid_rmpc.app.runner import run
+from humanoid_rmpc.app.summary import COP_TOLERANCE, exit_code, summarize
+from humanoid_rmpc.errors import ScenarioError
+from humanoid_rmpc.scenario.schema import parse_scenario
+
+TOL = COP_TOLERANCE["humanoid"]  # [m]
+ROBOTS = ("talos", "g1")
+PULSES = {"talos": 55.0, "g1": 11.0}  # [N] the pulses of *_push_recovery
+S2_PUSH = {"talos": 35.4, "g1": 4.8}  # [N] the constant push of *_s2_one_foot: v = −W
+
+
+def scenario_run(scenario_data, name: str, scheme: str | None = None, seed: int | None = None):
+    data = scenario_data(name)
+    if scheme is not None:
+        data["mpc"]["scheme"] = scheme
+    if seed is not None:
+        for phase in data.get("disturbance", []):
+            if phase["kind"] != "constant":
+                phase["seed"] = seed
+    result = run(build_setup(parse_scenario(data, name=name)))
+    return result, summarize(result)
+
+
+def assert_model_error_inside(result) -> None:
+    u = result.setup.scenario.uncertainty
+    bounds = measure(result, settle=0.0).hull
+    declared = np.array([u.model_error_x, u.model_error_y])
+    assert np.all(bounds[:, 0] >= declared[:, 0]) and np.all(bounds[:, 1] <= declared[:, 1])
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """Runs shared by the tests of this module, made on first use: (name, scheme) -> run."""
+    return {}
+
+
+def cached(runs, scenario_data, name: str, scheme: str | None = None):
+    key = (name, scheme)
+    if key not in runs:
+        runs[key] = scenario_run(scenario_data, name, scheme)
+    return runs[key]
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+@pytest.mark.parametrize("scheme", ["ol", "rcl"])
+def test_s2_one_foot_ol_and_rcl_hold(runs, scenario_data, robot, scheme):
+    result, summary = cached(runs, scenario_data, f"{robot}_s2_one_foot", scheme)
+    assert summary["completed"] and not summary["fell"] and exit_code(summary) == 0
+    assert summary["cop_min_margin_m"] >= -TOL
+    assert np.all(result.log["support_margin"] >= -TOL)  # on the left sole from 1 s
+    # δ ∈ Z(W ⊕ 𝒩) at every τ on one foot. In the 0.4 s after lift-off (1 s) RCL's reset puts
+    # δ on ∂Z and the lift-off's state error, partly outside span(B) (which a CoP-equivalent 𝒩
+    # cannot describe), takes the G1's gauge to 1.006 (TALOS: ≤ 1).
+    gauge, t = result.log["tube_gauge"], result.log["time"]
+    assert np.all(gauge[t >= 1.4] <= 1 + 1e-6)
+    assert summary["tube_max_gauge"] <= (1.01 if robot == "g1" else 1 + 1e-6)
+    assert summary["pushes"]["max_n"] >= S2_PUSH[robot] - 0.1
+    assert summary["mpc_failures"] == 0 and summary["mpc_relaxed"] == 0
+    assert_model_error_inside(result)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_s2_one_foot_cl_diverges(runs, scenario_data, robot):
+    """CL-MPC falls after the constant push (3 s) and before the random pushes every τ begin
+    (7 s). With W as large as (19) allows, the tightened sole is 0.4 mm (TALOS) / 1.4 mm (G1)
+    wide: re-initialised on the measured state, CL cannot meet (29) exactly from the lift-off
+    (1 s) on and every period is relaxed, but until the push the measured CoP stays in the
+    sole; RCL, with the same W, is never relaxed (test above)."""
+    result, summary = cached(runs, scenario_data, f"{robot}_s2_one_foot", "cl")
+    assert summary["fell"] and exit_code(summary) == 1
+    assert 3.0 < summary["fall_time_s"] < 7.0
+    log = result.log
+    relaxed = log["mpc_time"][log["mpc_relaxed"].astype(bool)]
+    assert relaxed[0] >= 1.0 and np.any((relaxed >= 3.0) & (relaxed <= 3.2))
+    assert np.all(log["support_margin"][log["time"] < 3.0] >= -TOL)  # until the push: holds
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_push_recovery_standing(runs, scenario_data, robot):
+    result, summary = cached(runs, scenario_data, f"{robot}_push_recovery")
+    assert summary["completed"] and not summary["fell"] and exit_code(summary) == 0
+    assert np.all(result.log["support_margin"] >= -TOL)
+    assert summary["pushes"]["max_n"] == pytest.approx(PULSES[robot], abs=1e-3)
+    assert summary["wbc_failures"] == 0 and summary["mpc_relaxed"] == 0
+    assert_model_error_inside(result)
+
+
+@pytest.mark.parametrize("name", [f"{r}_s2_one_foot" for r in ROBOTS])
+def test_s2_w_is_the_largest_the_theory_allows(scenario_data, name):
+    """W = ±w with w the largest millimetre for which (19) keeps a non-empty sole."""
+    data = scenario_data(name)
+    w = data["uncertainty"]["w_y_m"][1]
+    build_setup(parse_scenario(data))
+    data["uncertainty"]["w_y_m"] = [-(w + 0.001), w + 0.001]
+    with pytest.raises(ScenarioError, match=r"^uncertainty\.w_y_m: W too large"):
+        build_setup(parse_scenario(data))
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_push_recovery_w_follows_the_one_sole_f_max(scenario_data, robot):
+    """W is 97 % of f_max (26)-(27) of one sole of the robot (the rule of hrp2_like's
+    push_recovery_standing), and the pulses reach 92-93 % of f_max."""
+    from humanoid_rmpc.plan.footsteps import FootPose, sole_polygon
+    from humanoid_rmpc.theory.margins import max_push
+
+    setup = build_setup(parse_scenario(scenario_data(f"{robot}_push_recovery")))
+    r = setup.scenario.robot
+    sole = sole_polygon(FootPose(0.0, 0.0, 0.0), r.foot_length, r.foot_width)
+    f_max = max_push(sole, r.mass, setup.omega, setup.scenario.timing.tau)
+    assert setup.scenario.uncertainty.push_max / f_max == pytest.approx(0.97, abs=0.005)
+    assert 0.92 <= PULSES[robot] / f_max <= 0.93
