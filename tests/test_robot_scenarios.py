@@ -126,3 +126,60 @@ def test_push_recovery_w_follows_the_one_sole_f_max(scenario_data, robot):
     f_max = max_push(sole, r.mass, setup.omega, setup.scenario.timing.tau)
     assert setup.scenario.uncertainty.push_max / f_max == pytest.approx(0.97, abs=0.005)
     assert 0.92 <= PULSES[robot] / f_max <= 0.93
+
+
+# ---- walking ---------------------------------------------------------------------------------
+
+WALKING = ("talos",)  # the G1 does not walk within the theory yet: see README, "Robots"
+
+
+def assert_walks(result, summary) -> None:
+    """Completed, no fall, the measured CoP in the planned polygon at every tick, the pushes in
+    W (the 16-gon circumscribing |f| ≤ push_max), and the robot where the plan ends."""
+    from humanoid_rmpc.theory.margins import DISC_SIDES
+
+    assert summary["completed"] and not summary["fell"] and exit_code(summary) == 0
+    log = result.log
+    assert np.all(log["support_margin"] >= -TOL)  # every tick, touchdowns included
+    assert summary["wbc_failures"] == 0 and summary["mpc_failures"] == 0
+    push_max = result.setup.scenario.uncertainty.push_max
+    assert 0.5 * push_max < summary["pushes"]["max_n"] <= push_max / np.cos(np.pi / DISC_SIDES)
+    final = result.setup.plan.phases[-1]
+    np.testing.assert_allclose(log["com"][-1], final.centre, atol=0.03)  # [m]
+
+
+@pytest.mark.parametrize("robot", WALKING)
+def test_walks_twelve_steps_under_pushes_within_w(runs, scenario_data, robot):
+    result, summary = cached(runs, scenario_data, f"{robot}_walk_forward")
+    assert_walks(result, summary)
+    steps = [p for p in result.setup.plan.phases if p.support != "both"]
+    assert len(steps) >= 12 and result.log["com"][-1][0] > 12 * 0.15 - 0.2  # [m] walked on
+    assert_model_error_inside(result)
+
+
+@pytest.mark.parametrize("robot", WALKING)
+def test_walk_w_is_under_what_the_theory_allows(scenario_data, robot):
+    """(19) with the file's 𝒩 allows pushes up to ~25 N on TALOS' sole; W is 20 N."""
+    data = scenario_data(f"{robot}_walk_forward")
+    build_setup(parse_scenario(data))
+    data["uncertainty"]["push_max_n"] = 26.0
+    with pytest.raises(ScenarioError, match=r"^uncertainty\.push_max_n: W too large"):
+        build_setup(parse_scenario(data))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("robot", WALKING)
+def test_walk_forward_20_seeds(request, scenario_data, robot):
+    """Seeds 1-20 of the random pushes: RCL-MPC never falls, keeps the measured CoP in the
+    polygon at every tick, and the 𝒩 of the file bounds every run."""
+    if "slow" not in (request.config.getoption("markexpr") or ""):
+        pytest.skip("slow campaign (20 full-body runs): run with -m slow")
+    failed = []
+    for seed in range(1, 21):
+        result, summary = scenario_run(scenario_data, f"{robot}_walk_forward", seed=seed)
+        try:
+            assert_walks(result, summary)
+            assert_model_error_inside(result)
+        except AssertionError as exc:
+            failed.append((seed, summary["stop_reason"], str(exc)[:80]))
+    assert not failed, failed

@@ -67,13 +67,14 @@ def _margins(args: argparse.Namespace) -> int:
     first = setup.plan.polygons()[0]
     w_max = max_uncertainty(first, setup.omega, s.timing.tau)
     print(f"scenario          {s.name}")
-    print(f"omega             {setup.omega:.4f} 1/s  (sqrt(g / c_z), c_z = {s.robot.com_height} m)")
+    c_z = s.robot.com_height
+    print(f"omega             {setup.omega:.4f} 1/s  (sqrt(g / c_z), c_z = {c_z:g} m)")
     print(f"k (22)            {m.k:.4f}")
     print(f"KB                {m.kb:.5f}  (= -e^(omega tau); eq. (25) prints -e^(-omega tau))")
     print(f"KZ on y (25)      [{-kz.support(-ey):+.4f}, {kz.support(ey):+.4f}] m")
     print(f"KZ on x           [{-kz.support(-ey[::-1]):+.4f}, {kz.support(ey[::-1]):+.4f}] m")
     print(f"W_max on y (26)   [{-w_max.support(-ey):+.4f}, {w_max.support(ey):+.4f}] m")
-    print(f"f_max (27)        {setup.push_limit:.2f} N  (m = {s.robot.mass} kg)")
+    print(f"f_max (27)        {setup.push_limit:.2f} N  (m = {s.robot.mass:g} kg)")
     tight = setup.tightened[0]
     print("P (-) N (-) KZ    phase 0, vertices [m]:")
     for v in tight.vertices():
@@ -120,6 +121,11 @@ def _model_error(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.snapshot is not None:
+        import os
+
+        # before MuJoCo is imported (building the setup loads the robot's model)
+        os.environ.setdefault("MUJOCO_GL", "egl")
     from humanoid_rmpc.app.controller import build_setup
     from humanoid_rmpc.app.progress import progress_bar
     from humanoid_rmpc.app.runner import run
@@ -130,10 +136,6 @@ def _run(args: argparse.Namespace) -> int:
     _check_output(args.plot, "--plot", (".png",))
     _check_output(args.rrd, "--rrd", (".rrd",))
     _check_output(args.snapshot, "--snapshot", (".png",))
-    if args.snapshot is not None:
-        import os
-
-        os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported
     scenario = load_scenario(args.scenario).with_overrides(args.scheme, args.plant)
     setup = build_setup(scenario)
     with progress_bar(scenario.duration, enabled=not args.quiet) as progress:

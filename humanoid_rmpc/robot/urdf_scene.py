@@ -137,15 +137,7 @@ def build_mujoco(desc: RobotDescription, nq: int) -> mujoco.MjModel:
         spec.delete(joint)
     _add_motors(spec, desc)
     _set_contacts(spec, desc)
-    spec.worldbody.add_geom(
-        name="floor",
-        type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[0.0, 0.0, 0.05],
-        rgba=[0.2, 0.3, 0.4, 1.0],
-    )
-    spec.worldbody.add_light(
-        pos=[0.0, 0.0, 3.5], dir=[0.0, 0.0, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
-    )
+    _add_world(spec)
     placeholder = np.zeros(nq)
     placeholder[3] = 1.0  # identity quaternion (w first) of the free joint
     spec.add_key(name="stand", qpos=placeholder)
@@ -153,6 +145,42 @@ def build_mujoco(desc: RobotDescription, nq: int) -> mujoco.MjModel:
         return spec.compile()
     except ValueError as exc:
         raise ModelError(f"MuJoCo cannot compile {desc.name}: {exc}") from exc
+
+
+def _add_world(spec: mujoco.MjSpec) -> None:
+    """Floor, light, sky and headlight of models/hrp2_like/scene.xml."""
+    spec.add_texture(
+        name="skybox",
+        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        rgb1=[0.3, 0.5, 0.7],
+        rgb2=[0.0, 0.0, 0.0],
+        width=512,
+        height=3072,
+    )
+    spec.add_texture(
+        name="groundplane",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        mark=mujoco.mjtMark.mjMARK_EDGE,
+        rgb1=[0.2, 0.3, 0.4],
+        rgb2=[0.1, 0.2, 0.3],
+        markrgb=[0.8, 0.8, 0.8],
+        width=300,
+        height=300,
+    )
+    material = spec.add_material(
+        name="groundplane", texuniform=True, texrepeat=[5.0, 5.0], reflectance=0.2
+    )
+    material.textures[int(mujoco.mjtTextureRole.mjTEXROLE_RGB)] = "groundplane"
+    plane = mujoco.mjtGeom.mjGEOM_PLANE
+    spec.worldbody.add_geom(name="floor", type=plane, size=[0.0, 0.0, 0.05], material="groundplane")
+    spec.worldbody.add_light(
+        pos=[0.0, 0.0, 3.5], dir=[0.0, 0.0, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
+    )
+    spec.visual.headlight.diffuse = [0.6, 0.6, 0.6]
+    spec.visual.headlight.ambient = [0.3, 0.3, 0.3]
+    spec.visual.headlight.specular = [0.0, 0.0, 0.0]
 
 
 def _add_motors(spec: mujoco.MjSpec, desc: RobotDescription) -> None:
