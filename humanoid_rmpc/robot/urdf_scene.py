@@ -54,6 +54,7 @@ SOLE_CONTACT = {
     "solimp": (0.95, 0.99, 0.001, 0.5, 2.0),
 }
 VISUAL_GROUP, COLLISION_GROUP = 2, 3  # geom groups (MuJoCo renders 0-2 by default)
+SITE_GROUP = 4  # hidden, as models/hrp2_like's sites
 _KEEP_VISUALS = '<mujoco><compiler discardvisual="false"/></mujoco>\n'
 
 
@@ -229,4 +230,4 @@ def _set_contacts(spec: mujoco.MjSpec, desc: RobotDescription) -> None:
                 rgba=[0.9, 0.2, 0.2, 1.0],
                 **SOLE_CONTACT,
             )
-        body.add_site(name=f"{side}_sole", pos=centre, size=[0.01, 0.0, 0.0])
+        body.add_site(name=f"{side}_sole", pos=centre, size=[0.01, 0.0, 0.0], group=SITE_GROUP)
