@@ -105,7 +105,6 @@ class RobotDescription:
     """One robot, as the loader and the controller need it (see the module docstring)."""
 
     name: str
-    summary: str  # one line for tables and errors
     source: MjcfSource | UrdfSource
     base_frame: str  # the base whose orientation the whole-body QP keeps upright
     torso_frame: str | None  # a second frame kept upright (None: none)

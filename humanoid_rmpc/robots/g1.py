@@ -9,10 +9,10 @@ and effort limits. What this file adds:
   lowest plane: 0.17 × 0.05 m centred at (0.035, 0, −0.035) m. It lies inside the foot mesh's
   footprint (tests/test_robots.py checks it).
 - Stand posture (no SRDF ships with the G1): hips pitched −0.3 rad, knees 0.6 rad, ankles
-  −0.3 rad, a knee bend like TALOS' half-sitting relative to the leg length, so that the legs stay
-  clear of the stretched-knee singularity while the CoM height is held over a stride; arms
-  slightly abducted (shoulder roll ±0.2 rad) and elbows bent 0.6 rad, clear of the hips. Soles
-  0.236 m apart: the legs' own separation at zero hip roll.
+  −0.3 rad (knees at TALOS' half-sitting: 0.86 rad, hrp2_like's stand: 0.78 rad), so that the
+  legs stay clear of the stretched-knee singularity while the CoM height is held over a stride;
+  arms slightly abducted (shoulder roll ±0.2 rad) and elbows bent 0.6 rad, clear of the hips.
+  Soles 0.236 m apart: the legs' own separation at zero hip roll (0.237 m).
 """
 
 from __future__ import annotations
@@ -35,7 +35,6 @@ _POSTURE = {
 
 DESCRIPTION = RobotDescription(
     name="g1",
-    summary="Unitree G1 29 dof, example-robot-data g1_29dof_rev_1_0.urdf",
     source=UrdfSource(
         distribution="example-robot-data",
         package_dir="cmeel.prefix/share/example-robot-data/robots",
@@ -45,7 +44,8 @@ DESCRIPTION = RobotDescription(
     base_frame="pelvis",
     torso_frame="torso_link",
     leg_joint_words=("hip", "knee", "ankle"),
-    # [m] the pelvis stands ~0.72 m high; below 0.4 m the knees are folded past ~2 rad
+    # [m] the pelvis stands 0.76 m high; at 0.4 m (52 % of that) the robot is sitting or lying,
+    # as hrp2_like at 0.45 m (62 % of its 0.72 m)
     fall_base_height=0.4,
     soles=SoleDescription(
         links=("left_ankle_roll_link", "right_ankle_roll_link"),

@@ -14,7 +14,6 @@ MODELS = Path(__file__).resolve().parents[2] / "models"
 
 DESCRIPTION = RobotDescription(
     name="hrp2_like",
-    summary="HRP-2-like humanoid of this repository (58 kg, MJCF)",
     source=MjcfSource(scene=MODELS / "hrp2_like" / "scene.xml"),
     base_frame="pelvis",
     torso_frame="torso",

@@ -26,7 +26,6 @@ from humanoid_rmpc.robots.description import (
 
 DESCRIPTION = RobotDescription(
     name="talos",
-    summary="PAL Robotics TALOS, example-robot-data talos_reduced.urdf",
     source=UrdfSource(
         distribution="example-robot-data",
         package_dir="cmeel.prefix/share/example-robot-data/robots",
@@ -37,8 +36,8 @@ DESCRIPTION = RobotDescription(
     base_frame="base_link",
     torso_frame="torso_2_link",
     leg_joint_words=("leg_",),
-    # [m] base_link stands 1.02 m high at half-sitting; below 0.6 m the knees are folded past
-    # ~2 rad (the robot is sitting or lying down)
+    # [m] base_link stands 1.02 m high; at 0.6 m (59 % of that) the robot is sitting or lying,
+    # as hrp2_like at 0.45 m (62 % of its 0.72 m)
     fall_base_height=0.6,
     soles=SoleDescription(
         links=("leg_left_6_link", "leg_right_6_link"),
