@@ -305,8 +305,11 @@ HANDWRITTEN = [
         {"mpc.cop_weight": 0.0, "mpc.com_velocity_weight": 0.0},
         "mpc.cop_weight",
     ),
-    ("humanoid model missing", WALK, {"plant.model": "models/none.xml"}, "plant.model"),
-    ("humanoid model path with NUL", WALK, {"plant.model": "a\x00b.xml"}, "plant.model"),
+    ("old plant.model key", WALK, {"plant.model": "models/none.xml"}, "plant.model"),
+    ("old plant.model key with NUL", WALK, {"plant.model": "a\x00b.xml"}, "plant.model"),
+    ("unknown robot", WALK, {"robot.model": "asimo"}, "robot.model"),
+    ("c_z not the model's", WALK, {"robot.com_height_m": 0.9}, "robot.com_height_m"),
+    ("sole not the model's", WALK, {"robot.foot_width_m": 0.12}, "robot.foot_width_m"),
     ("humanoid mass not the model's", WALK, {"robot.mass_kg": 70.0}, "robot.mass_kg"),
     ("humanoid timestep not the model's", WALK, {"timing.sim_dt_s": 0.0005}, "timing.sim_dt_s"),
     (

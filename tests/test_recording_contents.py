@@ -19,7 +19,7 @@ from humanoid_rmpc.app.events import run_events
 from humanoid_rmpc.app.palette import rgb
 from humanoid_rmpc.app.recording import FORCE_SCALE, LiveRecording, blueprint, record_run
 from humanoid_rmpc.app.runner import run
-from humanoid_rmpc.robot.model import load_robot
+from humanoid_rmpc.robot.loading import load_robot
 from humanoid_rmpc.scenario.schema import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -24,7 +24,7 @@ from humanoid_rmpc.app.runner import make_plant, run
 from humanoid_rmpc.app.viewer import LiveView, Pacer, perturbation_push
 from humanoid_rmpc.errors import HumanoidRmpcError
 from humanoid_rmpc.robot.contact import measured_cop
-from humanoid_rmpc.robot.model import load_robot
+from humanoid_rmpc.robot.loading import load_robot
 from humanoid_rmpc.scenario.schema import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -89,13 +89,14 @@ def _margins(args: argparse.Namespace) -> int:
     first = setup.plan.polygons()[0]
     w_max = max_uncertainty(first, setup.omega, s.timing.tau)
     print(f"scenario          {s.name}")
-    print(f"omega             {setup.omega:.4f} 1/s  (sqrt(g / c_z), c_z = {s.robot.com_height} m)")
+    c_z = s.robot.com_height
+    print(f"omega             {setup.omega:.4f} 1/s  (sqrt(g / c_z), c_z = {c_z:g} m)")
     print(f"k (22)            {m.k:.4f}")
     print(f"KB                {m.kb:.5f}  (= -e^(omega tau); eq. (25) prints -e^(-omega tau))")
     print(f"KZ on y (25)      [{-kz.support(-ey):+.4f}, {kz.support(ey):+.4f}] m")
     print(f"KZ on x           [{-kz.support(-ey[::-1]):+.4f}, {kz.support(ey[::-1]):+.4f}] m")
     print(f"W_max on y (26)   [{-w_max.support(-ey):+.4f}, {w_max.support(ey):+.4f}] m")
-    print(f"f_max (27)        {setup.push_limit:.2f} N  (m = {s.robot.mass} kg)")
+    print(f"f_max (27)        {setup.push_limit:.2f} N  (m = {s.robot.mass:g} kg)")
     tight = setup.tightened[0]
     print("P (-) N (-) KZ    phase 0, vertices [m]:")
     for v in tight.vertices():

@@ -149,8 +149,7 @@ def frame_renderer(result, size=(480, 400), option: str = "") -> FrameRenderer:
     log = result.log
     if "qpos" not in log or len(log["qpos"]) == 0:
         raise HumanoidRmpcError(f"{option} needs a full-body run (--plant humanoid)")
-    from humanoid_rmpc.robot.model import load_robot
-    from humanoid_rmpc.sim.humanoid_setup import model_path
+    from humanoid_rmpc.robot.loading import load_robot
 
-    robot = load_robot(model_path(result.setup.scenario.plant.model))
+    robot = load_robot(result.setup.scenario.robot.model)
     return FrameRenderer(result, robot.mj_model, robot.robot_geom_ids, size, option)

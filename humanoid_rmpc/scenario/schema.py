@@ -1,7 +1,8 @@
 """The scenario file (TOML): every parameter of a run, with types, units, defaults and ranges.
 
-A scenario names the robot and LIPM constants (Table I), the rates, the MPC scheme and weights of
-(28), the uncertainty sets W and 𝒩, the footstep plan, the disturbance schedule and the plant.
+A scenario names the robot (``robot.model``) and its LIPM constants (Table I; by default the
+model's), the rates, the MPC scheme and weights of (28), the uncertainty sets W and 𝒩, the
+footstep plan, the disturbance schedule and the plant.
 Units are part of the key names (``_s``, ``_m``, ``_kg``, ``_n``). Each table is declared once,
 in :mod:`humanoid_rmpc.scenario.sections` (``docs/scenarios.md`` is generated from them); this
 module reads a file, ties the tables together and checks the rules that span several of them.

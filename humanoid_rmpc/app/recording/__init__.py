@@ -135,11 +135,10 @@ def split_log(log: dict[str, np.ndarray]) -> tuple[dict, dict]:
 
 
 def load_run_robot(setup):
-    """The robot model of a full-body scenario (its ``plant.model``)."""
-    from humanoid_rmpc.robot.model import load_robot
-    from humanoid_rmpc.sim.humanoid_setup import model_path
+    """The robot model of a full-body scenario (its ``robot.model``)."""
+    from humanoid_rmpc.robot.loading import load_robot
 
-    return load_robot(model_path(setup.scenario.plant.model))
+    return load_robot(setup.scenario.robot.model)
 
 
 def record_run(result, path: Path, robot=None) -> None:

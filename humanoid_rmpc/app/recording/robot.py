@@ -20,7 +20,7 @@ def _geom_archetype(m: mujoco.MjModel, g: int):
     """The rerun archetype of MuJoCo geom g in its body's frame, or None (plane, height field)."""
     import mujoco
 
-    from humanoid_rmpc.robot.model import rotation_from_wxyz
+    from humanoid_rmpc.robot.joint_map import rotation_from_wxyz
 
     kind = int(m.geom_type[g])
     size, pos = np.array(m.geom_size[g]), np.array(m.geom_pos[g])

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from humanoid_rmpc.errors import ScenarioError
+from humanoid_rmpc.robots import ROBOT_NAMES
 from humanoid_rmpc.scenario.fields import Table
 from humanoid_rmpc.scenario.spec import Section, boolean, choice, integer, number
-from humanoid_rmpc.scenario.spec import string as string_field
 
 PLANTS = ("lipm", "humanoid")
 
@@ -24,11 +25,6 @@ class PlantParams:
         meaning="LIPM: the run stops when the capture point is this far outside the support "
         "polygon; the failure (diverged) is reported from the tick the CP left it",
     )
-    model: str = string_field(
-        "model",
-        "models/hrp2_like/scene.xml",
-        meaning="full body: the MJCF scene, relative to the working directory or the repository",
-    )
     friction: float = number(
         "friction",
         0.7,
@@ -37,14 +33,16 @@ class PlantParams:
         meaning="full body: μ of the whole-body QP's friction cones [-]",
         why="from ice (~0.05) to rubber on concrete (~1) and beyond",
     )
-    fall_base_height: float = number(
+    fall_base_height: float | None = number(
         "fall_base_height_m",
-        0.45,
+        None,
+        default_text="the robot's",
         unit="m",
         low=0.0,
         high=3.0,
         low_open=True,
-        meaning="full body: the base (pelvis) below this height is a fall (standing: 0.72 m)",
+        meaning="full body: the base below this height is a fall (the robot's description: "
+        "hrp2_like 0.45 m, its pelvis standing at 0.72 m; talos 0.6 m; g1 0.4 m)",
     )
     settle: float = number(
         "settle_s",
@@ -70,11 +68,19 @@ SECTION = Section(
     "unstable simulation (bad qacc, qpos or qvel: it resets itself); on the LIPM the capture "
     "point leaving the hull of the current and every later support polygon — with the CoP "
     "inside 𝒫 it cannot come back, only a push could bring it back — reported as diverged with "
-    "the time it left (the run goes on until divergence_m, for the figure).",
+    "the time it left (the run goes on until divergence_m, for the figure). The simulated robot "
+    "is `robot.model`; a `model` key here (an older schema's MJCF path) is refused with a "
+    "pointer to it.",
 )
 
 
 def read_plant(t: Table) -> PlantParams:
+    if t.has("model"):  # the key of an older schema: say where the robot is named now
+        raise ScenarioError(
+            t.name("model"),
+            t.raw("model"),
+            f"the robot is named by robot.model now (one of {', '.join(ROBOT_NAMES)})",
+        )
     out = PlantParams(**t.section(PlantParams))
     t.finish()
     return out
