@@ -228,3 +228,38 @@ def test_set_seed_and_duration_reach_the_run(tmp_path, capsys):
 def test_margins_takes_a_name(capsys):
     code, out, _ = _in_process(["margins", "paper_s1_shift"], capsys)
     assert code == 0 and "57.6" in out
+
+
+def test_model_error_over_seeds_is_the_hull_of_the_runs(tmp_path):
+    """``model-error --seeds A-B`` runs each seed as ``run --seed S`` does and prints the hull
+    of all of them. On the LIPM with a simulated CoP error drawn in 𝒩 (plant.seed = S) each
+    seed's measured gap differs, stays inside the declared 𝒩, and the hull is their union."""
+    import tomllib
+
+    import tomli_w
+
+    data = tomllib.loads((SCENARIOS / "paper_s3_walk.toml").read_text(encoding="utf-8"))
+    data["duration_s"] = 3.0
+    data["uncertainty"]["model_error_x_m"] = [-0.002, 0.002]
+    data["uncertainty"]["model_error_y_m"] = [-0.003, 0.003]
+    data["plant"]["model_error"] = True
+    path = tmp_path / "noisy.toml"
+    path.write_text(tomli_w.dumps(data), encoding="utf-8")
+    out = cli("model-error", str(path), "--plant", "lipm", "--seeds", "3-5")
+    assert out.returncode == 0, out.stderr
+    number = r"([-+][\d.]+)"
+    rows = re.findall(
+        rf"^paper_s3_walk\s+rcl\s+(\d+) completed\s+\[{number}, {number}\] \[{number}, {number}\]",
+        out.stdout,
+        re.M,
+    )
+    assert [int(r[0]) for r in rows] == [3, 4, 5]
+    gaps = np.array([[float(v) for v in r[1:]] for r in rows]) * 1e-3  # [m] x lo, hi, y lo, hi
+    assert len({tuple(g) for g in gaps}) == 3  # the seeds draw different errors
+    assert np.all(gaps[:, [0, 2]] >= [-0.002, -0.003]) and np.all(gaps[:, [1, 3]] <= [0.002, 0.003])
+    hull = re.search(r"model_error_x_m = \[(.*?)\], model_error_y_m = \[(.*?)\]", out.stdout)
+    x, y = (np.array([float(v) for v in g.split(",")]) for g in hull.groups())
+    assert x[0] <= gaps[:, 0].min() + 1e-5 and x[1] >= gaps[:, 1].max() - 1e-5
+    assert y[0] <= gaps[:, 2].min() + 1e-5 and y[1] >= gaps[:, 3].max() - 1e-5
+    bad = cli("model-error", str(path), "--plant", "lipm", "--seeds", "5-3")
+    assert bad.returncode == 2 and "--seeds" in bad.stderr and len(bad.stderr.splitlines()) == 1

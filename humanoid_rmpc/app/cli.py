@@ -61,6 +61,13 @@ def _parser() -> argparse.ArgumentParser:
     error.add_argument("scenarios", nargs="+", help="scenario files or shipped names")
     error.add_argument("--scheme", help="ol | cl | rcl (overrides the files)")
     error.add_argument("--plant", default="humanoid", help="lipm | humanoid (default humanoid)")
+    error.add_argument(
+        "--seeds",
+        type=_seed_range,
+        metavar="S|A-B",
+        help="run each scenario once per seed S (A-B: every seed from A to B), as run --seed S; "
+        "the hull covers them all",
+    )
     add_reference_commands(sub)
     return parser
 
@@ -104,28 +111,42 @@ def _margins(args: argparse.Namespace) -> int:
     return 0
 
 
+def _seed_range(text: str) -> range:
+    """``S`` or ``A-B`` (A ≤ B, both ≥ 0, at most 1000 seeds) as a range of seeds."""
+    first, _, last = text.partition("-")
+    try:
+        a, b = int(first), int(last or first)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected S or A-B (integers), got {text!r}") from None
+    if not 0 <= a <= b or b - a >= 1000:
+        raise argparse.ArgumentTypeError(f"expected 0 <= A <= B < A + 1000, got {text!r}")
+    return range(a, b + 1)
+
+
 def _model_error(args: argparse.Namespace) -> int:
+    from humanoid_rmpc.api import load
     from humanoid_rmpc.app.controller import build_setup
     from humanoid_rmpc.app.model_error import measure
     from humanoid_rmpc.app.runner import run
-    from humanoid_rmpc.scenario.library import resolve
-    from humanoid_rmpc.scenario.schema import load_scenario
 
+    seeds = args.seeds if args.seeds is not None else [None]
     setups = [
-        build_setup(load_scenario(resolve(path)).with_overrides(args.scheme, args.plant))
+        (seed, build_setup(load(path, seed=seed, scheme=args.scheme, plant=args.plant)))
         for path in args.scenarios
+        for seed in seeds
     ]
     hull = None
     print(
-        f"{'scenario':28}{'scheme':7}{'outcome':22}"
+        f"{'scenario':28}{'scheme':7}{'seed':>5} {'outcome':22}"
         f"{'CoP gap g [mm] x, y':>30}{'LIPM residual e [mm] x, y':>32}"
     )
-    for setup in setups:
+    for seed, setup in setups:
         result = run(setup)
         b = measure(result, settle=0.0)
         g, e = b.cop_gap * 1e3, b.lipm_residual * 1e3
         print(
-            f"{setup.scenario.name:28}{setup.scenario.mpc.scheme:7}{result.stop_reason[:21]:22}"
+            f"{setup.scenario.name:28}{setup.scenario.mpc.scheme:7}"
+            f"{'' if seed is None else seed:>5} {result.stop_reason[:21]:22}"
             f"  [{g[0, 0]:+.2f}, {g[0, 1]:+.2f}] [{g[1, 0]:+.2f}, {g[1, 1]:+.2f}]"
             f"  [{e[0, 0]:+.2f}, {e[0, 1]:+.2f}] [{e[1, 0]:+.2f}, {e[1, 1]:+.2f}]"
         )
@@ -136,6 +157,7 @@ def _model_error(args: argparse.Namespace) -> int:
                 [np.minimum(hull[:, 0], b.hull[:, 0]), np.maximum(hull[:, 1], b.hull[:, 1])]
             )
         )
+        sys.stdout.flush()
     print(
         f"hull [m]: model_error_x_m = {np.round(hull[0], 5).tolist()}, "
         f"model_error_y_m = {np.round(hull[1], 5).tolist()}"
