@@ -23,7 +23,7 @@ from humanoid_rmpc.scenario.schema import parse_scenario
 TOL = COP_TOLERANCE["humanoid"]  # [m]
 ROBOTS = ("talos", "g1")
 PULSES = {"talos": 55.0, "g1": 11.0}  # [N] the pulses of *_push_recovery
-S2_PUSH = {"talos": 35.4, "g1": 4.8}  # [N] the constant push of *_s2_one_foot: v = −W
+S2_PUSH = {"talos": 49.5, "g1": 7.7}  # [N] the constant push of *_s2_one_foot: v = −W
 
 
 def scenario_run(scenario_data, name: str, scheme: str | None = None, seed: int | None = None):
@@ -67,10 +67,10 @@ def test_s2_one_foot_ol_and_rcl_hold(runs, scenario_data, robot, scheme):
     assert np.all(result.log["support_margin"] >= -TOL)  # on the left sole from 1 s
     # δ ∈ Z(W ⊕ 𝒩) at every τ on one foot. In the 0.4 s after lift-off (1 s) RCL's reset puts
     # δ on ∂Z and the lift-off's state error, partly outside span(B) (which a CoP-equivalent 𝒩
-    # cannot describe), takes the G1's gauge to 1.006 (TALOS: ≤ 1).
+    # cannot describe), takes the G1's gauge to 1.023 (measured; TALOS: ≤ 1).
     gauge, t = result.log["tube_gauge"], result.log["time"]
     assert np.all(gauge[t >= 1.4] <= 1 + 1e-6)
-    assert summary["tube_max_gauge"] <= (1.01 if robot == "g1" else 1 + 1e-6)
+    assert summary["tube_max_gauge"] <= (1.03 if robot == "g1" else 1 + 1e-6)
     assert summary["pushes"]["max_n"] >= S2_PUSH[robot] - 0.1
     assert summary["mpc_failures"] == 0 and summary["mpc_relaxed"] == 0
     assert_model_error_inside(result)
@@ -79,10 +79,10 @@ def test_s2_one_foot_ol_and_rcl_hold(runs, scenario_data, robot, scheme):
 @pytest.mark.parametrize("robot", ROBOTS)
 def test_s2_one_foot_cl_diverges(runs, scenario_data, robot):
     """CL-MPC falls after the constant push (3 s) and before the random pushes every τ begin
-    (7 s). With W as large as (19) allows, the tightened sole is 0.4 mm (TALOS) / 1.4 mm (G1)
-    wide: re-initialised on the measured state, CL cannot meet (29) exactly from the lift-off
-    (1 s) on and every period is relaxed, but until the push the measured CoP stays in the
-    sole; RCL, with the same W, is never relaxed (test above)."""
+    (7 s). With W as large as (19) allows, the tightened sole is 0.2 mm (TALOS) / 1.2 mm (G1)
+    wide: re-initialised on the measured state, CL loses (29) at the push (TALOS, relaxed from
+    3.1 s) or already after the lift-off (G1, from 1.5 s), but until the push the measured CoP
+    stays in the sole; RCL, with the same W, is never relaxed (test above)."""
     result, summary = cached(runs, scenario_data, f"{robot}_s2_one_foot", "cl")
     assert summary["fell"] and exit_code(summary) == 1
     assert 3.0 < summary["fall_time_s"] < 7.0
