@@ -23,6 +23,7 @@ import json
 import subprocess
 import sys
 import tomllib
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import mujoco
@@ -237,30 +238,56 @@ def test_exceed_w_fails_cleanly_through_the_cli(tmp_path):
     assert summary["pushes"]["max_n"] == pytest.approx(150.0)
 
 
-# ---- walk_forward on 20 seeds (slow) ---------------------------------------------------------
+# ---- walk_forward on 50 seeds and walk_fast on 20 (slow) ---------------------------------------
+
+
+def _seed_outcome(args):
+    """(seed, completed and up, min CoP margin [m], max tube gauge, relaxed periods)."""
+    name, scheme, seed = args
+    result, summary = scenario_run(name, scheme, seed)
+    up = summary["completed"] and not summary["fell"]
+    margin = float(np.min(result.log["support_margin"]))
+    gauge = float(np.max(result.log["tube_gauge"]))
+    return seed, up, margin, gauge, summary["mpc_relaxed"]
+
+
+def _campaign(name, scheme, seeds):
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        return list(pool.map(_seed_outcome, [(name, scheme, seed) for seed in seeds]))
 
 
 @pytest.mark.slow
-def test_walk_forward_20_seeds_rcl_stays_up_ol_cl_reported(request):
-    """walk_forward with its random pushes (up to 35 N, random directions) drawn from seeds
-    1-20: RCL-MPC never falls and keeps the measured CoP in the polygon on every seed; the table
-    of all three schemes is printed (run with ``pytest -m slow -s``)."""
+def test_walk_forward_50_seeds_paper_w_rcl_stays_in_the_sole_and_the_tube(request):
+    """walk_forward, W designed for the paper's 35.6 N and pushes drawn in it, redrawn every T,
+    on seeds 1-50: RCL-MPC never falls, keeps the measured CoP in the support polygon at every
+    tick, the tracking error in the tube (gauge ≤ 1.02) and never relaxes (29). OL and CL on
+    seeds 1-10 are printed (run with ``pytest -m slow -s``)."""
     if "slow" not in (request.config.getoption("markexpr") or ""):
-        pytest.skip("slow campaign (60 full-body runs): run with -m slow")
-    table = {}
-    for scheme in ("rcl", "ol", "cl"):
-        rows = []
-        for seed in range(1, 21):
-            result, summary = scenario_run("walk_forward", scheme, seed)
-            ok = summary["completed"] and not summary["fell"]
-            ok = ok and bool(np.all(result.log["support_margin"] >= -TOL))
-            rows.append((seed, ok, summary["fall_time_s"], summary["mpc_relaxed"]))
-        table[scheme] = rows
-    print("\nwalk_forward, seeds 1-20: no fall and measured CoP in the polygon at every tick")
-    for scheme, rows in table.items():
-        passed = sum(ok for _, ok, _, _ in rows)
-        failed = [(seed, fall) for seed, ok, fall, _ in rows if not ok]
-        relaxed = sum(r for *_, r in rows)
-        print(f"  {scheme.upper():4s} {passed:2d}/20  failed (seed, fall time): {failed}")
-        print(f"       MPC periods with (29) relaxed, all seeds: {relaxed}")
-    assert all(ok for _, ok, _, _ in table["rcl"])
+        pytest.skip("slow campaign (70 full-body runs): run with -m slow")
+    rows = _campaign("walk_forward", "rcl", range(1, 51))
+    print("\nwalk_forward RCL, seeds 1-50 (seed, up, min margin [mm], max gauge, relaxed):")
+    for seed, up, margin, gauge, relaxed in rows:
+        print(f"  {seed:3d} {up!s:5} {1e3 * margin:+7.2f} {gauge:.4f} {relaxed}")
+    for scheme in ("ol", "cl"):
+        others = _campaign("walk_forward", scheme, range(1, 11))
+        ups = sum(up for _, up, *_ in others)
+        print(
+            f"  {scheme.upper()}: {ups}/10 up, min margin "
+            f"{1e3 * min(m for _, _, m, _, _ in others):+.2f} mm"
+        )
+    assert all(up for _, up, *_ in rows)
+    assert min(margin for _, _, margin, _, _ in rows) >= -TOL
+    assert max(gauge for *_, gauge, _ in rows) <= 1.02
+    assert sum(relaxed for *_, relaxed in rows) == 0
+
+
+@pytest.mark.slow
+def test_walk_fast_20_seeds_rcl_stays_up_with_the_cop_in_the_polygon(request):
+    """walk_fast (0.25 m strides, 0.6 s single and 0.1 s double supports) under random pushes in
+    its W, seeds 1-20: RCL-MPC never falls and keeps the measured CoP in the support polygon at
+    every tick."""
+    if "slow" not in (request.config.getoption("markexpr") or ""):
+        pytest.skip("slow campaign (20 full-body runs): run with -m slow")
+    rows = _campaign("walk_fast", "rcl", range(1, 21))
+    assert all(up for _, up, *_ in rows)
+    assert min(margin for _, _, margin, _, _ in rows) >= -TOL
