@@ -139,6 +139,7 @@ class HumanoidPlant:
         self._torques = np.zeros(robot.nu)  # [N·m] actuated-dof order
         self.contact: ContactMeasurement | None = None  # of the last MuJoCo step
         self.observer = ExternalForceObserver(m)
+        self._touched_sides = [False, False]  # landing soles that met the floor this swing
         self._push = np.zeros(3)
         self._zero3 = np.zeros(3)
         self._fell = False
@@ -157,6 +158,7 @@ class HumanoidPlant:
         mujoco.mj_forward(m, d)
         self._fell = False
         self.observer.reset()
+        self._touched_sides = [False, False]
         self.blow_up.reset()
         self.stats = PlantStats()
         self._torques[:] = 0.0
@@ -261,8 +263,16 @@ class HumanoidPlant:
             foot = feet[k]
             landing = foot.velocity[2] < 0.0 and foot.position[2] < landing_height
             if foot.in_contact or not landing:
+                self._touched_sides[k] = False
                 continue
-            if measured.feet[side].force[2] > self.config.touchdown_force:
+            # once touched, held until the planned touchdown: a sole carrying ~1 N on a stiff
+            # contact bounces (0-15 N from one MuJoCo step to the next), and releasing it when
+            # the force read 0 let the swing torques slam it back (a 23 N, 18 mm CoP spike)
+            touched = self._touched_sides[k] or measured.feet[side].force[2] > (
+                self.config.touchdown_force
+            )
+            self._touched_sides[k] = touched
+            if touched:
                 sole = self.terms.frames[side].position
                 feet[k] = standing_foot(
                     sole, foot.yaw, self.config.touchdown_weight, self.config.touchdown_min_force
