@@ -153,16 +153,24 @@ def test_walks_twelve_steps_under_pushes_within_w(runs, scenario_data, robot):
     result, summary = cached(runs, scenario_data, f"{robot}_walk_forward")
     assert_walks(result, summary)
     steps = [p for p in result.setup.plan.phases if p.support != "both"]
-    assert len(steps) >= 12 and result.log["com"][-1][0] > 12 * 0.15 - 0.2  # [m] walked on
+    stride = scenario_data(f"{robot}_walk_forward")["plan"]["walk"]["stride_m"][0]  # [m]
+    assert len(steps) >= 12 and result.log["com"][-1][0] > 12 * stride - 0.05  # [m] walked on
     assert_model_error_inside(result)
+
+
+# [N] the pushes (19) admits with each walking file's 𝒩, and its W (the file says why)
+WALK_LIMIT = {"talos": (41.5, 30.0)}
 
 
 @pytest.mark.parametrize("robot", WALKING)
 def test_walk_w_is_under_what_the_theory_allows(scenario_data, robot):
-    """(19) with the file's 𝒩 allows pushes up to ~25 N on TALOS' sole; W is 20 N."""
+    """(19) with the file's 𝒩 admits pushes up to 41.5 N on TALOS' sole; W is 30 N."""
+    limit, w = WALK_LIMIT[robot]
     data = scenario_data(f"{robot}_walk_forward")
+    assert data["uncertainty"]["push_max_n"] == w
+    data["uncertainty"]["push_max_n"] = limit
     build_setup(parse_scenario(data))
-    data["uncertainty"]["push_max_n"] = 26.0
+    data["uncertainty"]["push_max_n"] = limit + 0.1
     with pytest.raises(ScenarioError, match=r"^uncertainty\.push_max_n: W too large"):
         build_setup(parse_scenario(data))
 
