@@ -5,7 +5,8 @@ model. Scenario 2 on one foot: OL and RCL keep the measured CoP in the sole and 
 error in the tube, CL loses (29) at the constant push and falls. Standing push recovery:
 pulses up to 92 % of the one-sole f_max are recovered. In every file W is the largest (to the mm
 or the newton) that (19) allows with the file's 𝒩, and that 𝒩 bounds what the runs measure.
-Walking 12 steps under random pushes within W: one seed here, 20 in the slow campaign.
+Walking 12 steps under random pushes within W: one seed here, 20 in the slow campaign (the G1's
+W is 0.3 N: its touchdowns' 𝒩 leaves (19) almost nothing of its 0.05 m sole).
 """
 
 from __future__ import annotations
@@ -130,7 +131,7 @@ def test_push_recovery_w_follows_the_one_sole_f_max(scenario_data, robot):
 
 # ---- walking ---------------------------------------------------------------------------------
 
-WALKING = ("talos",)  # the G1 does not walk within the theory yet: see README, "Robots"
+WALKING = ("talos", "g1")
 
 
 def assert_walks(result, summary) -> None:
@@ -159,12 +160,13 @@ def test_walks_twelve_steps_under_pushes_within_w(runs, scenario_data, robot):
 
 
 # [N] the pushes (19) admits with each walking file's 𝒩, and its W (the file says why)
-WALK_LIMIT = {"talos": (41.5, 30.0)}
+WALK_LIMIT = {"talos": (41.5, 30.0), "g1": (0.36, 0.3)}
 
 
 @pytest.mark.parametrize("robot", WALKING)
 def test_walk_w_is_under_what_the_theory_allows(scenario_data, robot):
-    """(19) with the file's 𝒩 admits pushes up to 41.5 N on TALOS' sole; W is 30 N."""
+    """(19) with the file's 𝒩 admits pushes up to 41.5 N on TALOS' sole (W: 30 N) and 0.36 N on
+    the G1's (W: 0.3 N)."""
     limit, w = WALK_LIMIT[robot]
     data = scenario_data(f"{robot}_walk_forward")
     assert data["uncertainty"]["push_max_n"] == w
