@@ -41,7 +41,33 @@ def _parser() -> argparse.ArgumentParser:
     error.add_argument("scenarios", type=Path, nargs="+")
     error.add_argument("--scheme", help="ol | cl | rcl (overrides the files)")
     error.add_argument("--plant", default="humanoid", help="lipm | humanoid (default humanoid)")
+    _campaign_parser(sub)
     return parser
+
+
+def _campaign_parser(sub) -> None:
+    campaign = sub.add_parser("campaign", help="run a robustness campaign (many runs) into DIR")
+    campaign.add_argument("file", type=Path, help="campaign TOML (see campaigns/)")
+    campaign.add_argument("--out", type=Path, required=True, help="output directory")
+    campaign.add_argument("--workers", type=int, help="local worker processes (default: cores)")
+    campaign.add_argument("--scheduler", help="run on a Dask cluster: tcp://host:port")
+    campaign.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+
+
+def _campaign(args: argparse.Namespace) -> int:
+    """Exit code 0 when every run of the campaign finished (whatever its outcome), 1 otherwise."""
+    from humanoid_rmpc.campaign.driver import run_campaign
+    from humanoid_rmpc.campaign.report import format_summary
+
+    if args.workers is not None and args.scheduler is not None:
+        raise ScenarioError("--workers", args.workers, "no --workers with --scheduler")
+    summary = run_campaign(
+        args.file, args.out, args.workers, args.scheduler, progress=not args.quiet
+    )
+    if not args.quiet:
+        print(format_summary(summary))
+        print(f"results: {args.out / 'results.parquet'}, summary: {args.out / 'summary.json'}")
+    return 0 if summary["complete"] and summary["total"].get("errors", 0) == 0 else 1
 
 
 def _check_output(path: Path | None, option: str, suffixes: tuple[str, ...]) -> None:
@@ -190,6 +216,8 @@ def main(argv: list[str] | None = None) -> int:
             return _margins(args)
         if args.command == "model-error":
             return _model_error(args)
+        if args.command == "campaign":
+            return _campaign(args)
         return _run(args)
     except HumanoidRmpcError as exc:
         print(f"humanoid-rmpc: error: {exc}", file=sys.stderr)

@@ -1,0 +1,105 @@
+"""The campaign figure: survival rate against push magnitude and against impulse.
+
+One row of panels per W design (the file's W, or W designed for each push), left the magnitude
+[N] with the theoretical f_max (26)-(27) drawn, right the impulse |f|·duration [N s]; one colour
+per scheme and one line style per push direction. Magnitudes and impulses with more than
+``MAX_EXACT`` distinct values (random pushes) are binned; directions are kept apart when a grid
+has at most four, otherwise grouped in four 90° sectors around ±x and ±y.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+MAX_EXACT = 30  # distinct values plotted as they are; more are binned
+BINS = 12
+COLOURS = {"ol": "tab:blue", "cl": "tab:orange", "rcl": "tab:green"}
+STYLES = ("-", "--", ":", "-.")
+SECTORS = ("+x (±45°)", "+y (±45°)", "−x (±45°)", "−y (±45°)")
+
+
+def _direction_labels(rows: list[dict]) -> list[str]:
+    directions = [r["push_direction_deg"] for r in rows]
+    distinct = sorted(set(directions))
+    if len(distinct) <= len(STYLES):
+        return [f"{d:g}°" for d in directions]
+    sector = np.round(np.mod(np.asarray(directions, dtype=float), 360.0) / 90.0).astype(int) % 4
+    return [SECTORS[s] for s in sector]
+
+
+def _survival(x: np.ndarray, survived: np.ndarray, edges: np.ndarray | None):
+    """Points (x, survival rate): per distinct x, or per bin of ``edges`` (at the bin centres)."""
+    if edges is None:
+        xs = np.unique(x)
+        rates = np.array([survived[x == v].mean() for v in xs])
+        return xs, rates
+    index = np.clip(np.digitize(x, edges) - 1, 0, len(edges) - 2)
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    keep = [i for i in range(len(centres)) if np.any(index == i)]
+    return centres[keep], np.array([survived[index == i].mean() for i in keep])
+
+
+def _edges(values: np.ndarray) -> np.ndarray | None:
+    if len(np.unique(values)) <= MAX_EXACT:
+        return None
+    return np.linspace(values.min(), values.max(), BINS + 1)
+
+
+def plot_survival(rows: list[dict], f_max: float, path: Path, title: str) -> None:
+    """Write the survival figure of a campaign with a push to ``path`` (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    designs = sorted({r["push_design_w"] for r in rows})
+    labels = _direction_labels(rows)
+    magnitude = np.array([r["push_magnitude_n"] for r in rows], dtype=float)
+    impulse = np.array([r["push_impulse_ns"] for r in rows], dtype=float)
+    survived = np.array([bool(r["survived"]) for r in rows], dtype=float)
+    edges = {"m": _edges(magnitude), "i": _edges(impulse)}
+    styles = {d: STYLES[i % len(STYLES)] for i, d in enumerate(sorted(set(labels)))}
+    fig, axes = plt.subplots(
+        len(designs), 2, figsize=(11, 3.6 * len(designs)), squeeze=False, sharey=True
+    )
+    groups: dict[tuple, list[int]] = defaultdict(list)
+    for i, r in enumerate(rows):
+        groups[(r["push_design_w"], r["scheme"], labels[i])].append(i)
+    for (design, scheme, direction), index in sorted(groups.items()):
+        row = designs.index(design)
+        index = np.asarray(index)
+        for col, (values, key) in enumerate(((magnitude, "m"), (impulse, "i"))):
+            x, rate = _survival(values[index], survived[index], edges[key])
+            axes[row, col].plot(
+                x,
+                rate,
+                STYLES[0] if len(styles) == 1 else styles[direction],
+                color=COLOURS.get(scheme, "k"),
+                marker="o",
+                markersize=3,
+                label=f"{scheme.upper()}-MPC, {direction}",
+            )
+    for row, design in enumerate(designs):
+        what = "W designed for each |f|" if design == "per_push" else "W of the scenario file"
+        left, right = axes[row]
+        left.axvline(f_max, color="k", lw=1.0, ls="--")
+        left.annotate(
+            f" f_max (27) = {f_max:.1f} N", (f_max, 0.5), fontsize=8, rotation=90, va="center"
+        )
+        left.set_title(f"{what}: survival against |f|", fontsize=10)
+        right.set_title(f"{what}: survival against impulse", fontsize=10)
+        left.set_xlabel("push magnitude |f| [N]")
+        right.set_xlabel("impulse |f| · duration [N s]")
+        left.set_ylabel("survival rate")
+        for ax in (left, right):
+            ax.set_ylim(-0.05, 1.05)
+            ax.grid(alpha=0.3)
+        left.legend(fontsize=7, loc="lower left")
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
