@@ -22,8 +22,9 @@ from humanoid_rmpc.campaign.grid import RunSpec
 from humanoid_rmpc.errors import ScenarioError
 from humanoid_rmpc.scenario.schema import Scenario, parse_scenario
 
-# Test-only fault injection: "exit:<run_id>" ends the worker process (os._exit) when it starts
-# that run, "raise:<run_id>" makes the run raise; several comma-separated. Unset in normal use.
+# Test-only fault injection, read by the executors in the submitting process and passed with each
+# run: "exit:<run_id>" ends the worker process (os._exit) when it starts that run,
+# "raise:<run_id>" makes the run raise; several comma-separated. Unset in normal use.
 FAULT_ENV = "HUMANOID_RMPC_CAMPAIGN_FAULT"
 
 # Columns every row has, after the run id and the axis values (store.py types them).
@@ -56,8 +57,12 @@ OUTCOME_COLUMNS = (
 )
 
 
-def _fault(run_id: str) -> None:
-    for item in filter(None, os.environ.get(FAULT_ENV, "").split(",")):
+def faults() -> str:
+    return os.environ.get(FAULT_ENV, "")
+
+
+def _fault(run_id: str, fault: str) -> None:
+    for item in filter(None, fault.split(",")):
         mode, _, target = item.partition(":")
         if target == run_id:
             if mode == "exit":
@@ -94,13 +99,13 @@ def _field(summary: dict, dotted: str) -> Any:
     return json.dumps(value) if isinstance(value, list | dict) else value
 
 
-def run_one(spec: RunSpec, record: tuple[str, ...] = ()) -> dict:
+def run_one(spec: RunSpec, record: tuple[str, ...] = (), fault: str = "") -> dict:
     """Simulate one run; returns its row (see OUTCOME_COLUMNS)."""
     from humanoid_rmpc.app.controller import build_setup
     from humanoid_rmpc.app.runner import run
     from humanoid_rmpc.app.summary import exit_code, summarize
 
-    _fault(spec.run_id)
+    _fault(spec.run_id, fault)
     start = time.perf_counter()
     scenario = parse_scenario(spec.scenario_data(), name=spec.name)
     try:

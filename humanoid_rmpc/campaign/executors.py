@@ -5,7 +5,9 @@ row to ``on_row`` in this process, which writes it at once; both retry a run tha
 and then record an error row with the message, so a run that raises, or kills its worker, loses
 only itself.
 
-- :func:`run_pool`: ``concurrent.futures.ProcessPoolExecutor`` (spawned processes). A worker that
+- :func:`run_pool`: ``concurrent.futures.ProcessPoolExecutor``, its processes forked from a
+  fork server that has imported the simulation once (never from this process, whose threads a
+  fork would copy mid-state). A worker that
   dies breaks the whole pool and fails every run in flight; those runs are then re-run one at a
   time, each in a fresh one-worker pool, so the run that kills its worker is found and the others
   lose nothing.
@@ -23,7 +25,7 @@ from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
-from humanoid_rmpc.campaign.execute import error_row, run_one
+from humanoid_rmpc.campaign.execute import error_row, faults, run_one
 from humanoid_rmpc.campaign.grid import RunSpec
 from humanoid_rmpc.errors import ScenarioError
 
@@ -58,20 +60,27 @@ def _message(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}"
 
 
+def _context() -> multiprocessing.context.BaseContext:
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(["humanoid_rmpc.campaign.execute", "humanoid_rmpc.app.runner"])
+    return context
+
+
 def _pool_pass(
     queue: deque[RunSpec], workers: int, record: tuple[str, ...], attempts: _Attempts
 ) -> list[RunSpec]:
     """Run ``queue`` on one pool until it is empty or the pool breaks; returns the runs that
     were in flight when it broke (none of which can be blamed yet)."""
-    context = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=_context())
     inflight: dict = {}
     lost: list[RunSpec] = []
     try:
         while (queue or inflight) and not lost:
             while queue and len(inflight) < 2 * workers:
                 spec = queue.popleft()
-                inflight[pool.submit(run_one, spec, record)] = spec
+                inflight[pool.submit(run_one, spec, record, faults())] = spec
             done, _ = wait(inflight, return_when=FIRST_COMPLETED)
             if any(isinstance(f.exception(), BrokenProcessPool) for f in done):
                 done, _ = wait(inflight)  # the rest fail with the pool
@@ -134,12 +143,13 @@ def run_dask(client, runs: Iterable[RunSpec], record: tuple[str, ...], on_row: O
 
     attempts = _Attempts(on_row)
     specs: dict[str, RunSpec] = {}
+    fault = faults()
 
     def submit(spec: RunSpec):
         n = attempts.failures.get(spec.run_id, 0)
         key = f"humanoid-rmpc-run-{spec.run_id}-{n}"
         specs[key] = spec
-        return client.submit(run_one, spec, record, key=key, pure=False)
+        return client.submit(run_one, spec, record, fault, key=key, pure=False)
 
     pending = as_completed([submit(spec) for spec in runs])
     for future in pending:
