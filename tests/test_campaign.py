@@ -279,13 +279,24 @@ def test_bad_campaign_files_are_one_line_errors(tmp_path, capsys, case, text, me
 
 
 def test_cli_campaign_exit_codes(tmp_path):
-    """A real process: exit 2 and one line for a bad file; 0 for a finished campaign."""
-    bad = _write(
-        tmp_path, f'scenario = "{BASE.as_posix()}"\n[axes]\n"mpc.scheme" = "ol"\n', "b.toml"
-    )
+    """A real process: exit 2 and one line for a bad file, nothing written; 0 for a campaign
+    whose runs all finished (here one CL run that falls: the outcome is in the table)."""
     cmd = [sys.executable, "-m", "humanoid_rmpc.app.cli", "campaign"]
+    head = f'scenario = "{BASE.as_posix()}"\n'
+    bad = _write(tmp_path, head + '[axes]\n"mpc.scheme" = "ol"\n', "b.toml")
     out = subprocess.run(
-        [*cmd, str(bad), "--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=120
+        [*cmd, str(bad), "--out", str(tmp_path / "b")], capture_output=True, text=True, timeout=120
     )
     assert out.returncode == 2 and out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
-    assert 'axes."mpc.scheme"' in out.stderr
+    assert 'axes."mpc.scheme"' in out.stderr and not (tmp_path / "b").exists()
+    good = _write(tmp_path, head + '[set]\n"mpc.scheme" = "cl"\n', "g.toml")
+    out = subprocess.run(
+        [*cmd, str(good), "--out", str(tmp_path / "g"), "--workers", "1"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    (row,) = _rows(tmp_path / "g")
+    assert row["scheme"] == "cl" and row["fell"] and not row["survived"]  # paper scenario 2
+    assert "1 runs" in out.stdout

@@ -55,7 +55,8 @@ def _campaign_parser(sub) -> None:
 
 
 def _campaign(args: argparse.Namespace) -> int:
-    """Exit code 0 when every run of the campaign finished (whatever its outcome), 1 otherwise."""
+    """Exit code 0 when every run has its row (whatever its outcome) and none is an error row;
+    1 when some are missing (interrupted) or errors; 2 for a bad campaign file or option."""
     from humanoid_rmpc.campaign.driver import run_campaign
     from humanoid_rmpc.campaign.report import format_summary
 

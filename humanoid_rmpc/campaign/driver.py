@@ -10,8 +10,11 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import sys
+import threading
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 from humanoid_rmpc import __version__
@@ -46,6 +49,24 @@ def _progress(total: int, done: int, enabled: bool):
     return tqdm(
         total=total, initial=done, unit="run", smoothing=0.05, mininterval=0.5 if tty else 60.0
     )
+
+
+@contextmanager
+def _sigterm_interrupts():
+    """SIGTERM (``kill PID`` of a campaign started with nohup, where SIGINT is ignored) stops the
+    campaign like Ctrl-C: finished runs are kept and the table is rebuilt from them."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def run_campaign(
@@ -85,10 +106,11 @@ def run_campaign(
     start = time.perf_counter()
     workers = workers or default_workers()
     try:
-        if client is not None:
-            run_dask(client, todo, campaign.record, on_row)
-        else:
-            run_pool(todo, workers, campaign.record, on_row)
+        with _sigterm_interrupts():
+            if client is not None:
+                run_dask(client, todo, campaign.record, on_row)
+            else:
+                run_pool(todo, workers, campaign.record, on_row)
     finally:
         elapsed = time.perf_counter() - start
         bar.close()
@@ -122,5 +144,8 @@ def run_campaign(
             from humanoid_rmpc.campaign.figure import plot_survival
 
             title = f"{campaign.name}: {len(rows)} runs ({campaign.scenario.stem})"
-            plot_survival(rows, runs.f_max, out / "survival.png", title)
+            random = {a.key for a in campaign.random_axes}
+            magnitude = f"push_magnitude_{campaign.push_unit}" in random
+            impulse = magnitude or "push_duration_s" in random or "push_onset_s" in random
+            plot_survival(rows, runs.f_max, out / "survival.png", title, magnitude, impulse)
     return summary

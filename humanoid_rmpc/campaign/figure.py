@@ -2,9 +2,10 @@
 
 One row of panels per W design (the file's W, or W designed for each push), left the magnitude
 [N] with the theoretical f_max (26)-(27) drawn, right the impulse |f|·duration [N s]; one colour
-per scheme and one line style per push direction. Magnitudes and impulses with more than
-``MAX_EXACT`` distinct values (random pushes) are binned; directions are kept apart when a grid
-has at most four, otherwise grouped in four 90° sectors around ±x and ±y.
+per scheme (OL drawn widest, RCL narrowest, so that equal curves stay visible) and one line style
+per push direction. Random magnitudes (and impulses of random magnitudes or durations) are binned
+in ``BINS`` bins; grid values are plotted as they are. Directions are kept apart when there are
+at most four, otherwise grouped in four 90° sectors around ±x and ±y.
 """
 
 from __future__ import annotations
@@ -14,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-MAX_EXACT = 30  # distinct values plotted as they are; more are binned
 BINS = 12
 COLOURS = {"ol": "tab:blue", "cl": "tab:orange", "rcl": "tab:green"}
+WIDTHS = {"ol": 4.0, "cl": 2.5, "rcl": 1.2}  # [pt]
 STYLES = ("-", "--", ":", "-.")
 SECTORS = ("+x (±45°)", "+y (±45°)", "−x (±45°)", "−y (±45°)")
 
@@ -42,14 +43,22 @@ def _survival(x: np.ndarray, survived: np.ndarray, edges: np.ndarray | None):
     return centres[keep], np.array([survived[index == i].mean() for i in keep])
 
 
-def _edges(values: np.ndarray) -> np.ndarray | None:
-    if len(np.unique(values)) <= MAX_EXACT:
+def _edges(values: np.ndarray, binned: bool) -> np.ndarray | None:
+    if not binned or len(np.unique(values)) < 2:
         return None
     return np.linspace(values.min(), values.max(), BINS + 1)
 
 
-def plot_survival(rows: list[dict], f_max: float, path: Path, title: str) -> None:
-    """Write the survival figure of a campaign with a push to ``path`` (PNG)."""
+def plot_survival(
+    rows: list[dict],
+    f_max: float,
+    path: Path,
+    title: str,
+    random_magnitude: bool,
+    random_impulse: bool,
+) -> None:
+    """Write the survival figure of a campaign with a push to ``path`` (PNG); ``random_*``: the
+    magnitudes / impulses are random draws (binned) rather than grid values."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -60,7 +69,7 @@ def plot_survival(rows: list[dict], f_max: float, path: Path, title: str) -> Non
     magnitude = np.array([r["push_magnitude_n"] for r in rows], dtype=float)
     impulse = np.array([r["push_impulse_ns"] for r in rows], dtype=float)
     survived = np.array([bool(r["survived"]) for r in rows], dtype=float)
-    edges = {"m": _edges(magnitude), "i": _edges(impulse)}
+    edges = {"m": _edges(magnitude, random_magnitude), "i": _edges(impulse, random_impulse)}
     styles = {d: STYLES[i % len(STYLES)] for i, d in enumerate(sorted(set(labels)))}
     fig, axes = plt.subplots(
         len(designs), 2, figsize=(11, 3.6 * len(designs)), squeeze=False, sharey=True
@@ -78,14 +87,15 @@ def plot_survival(rows: list[dict], f_max: float, path: Path, title: str) -> Non
                 rate,
                 STYLES[0] if len(styles) == 1 else styles[direction],
                 color=COLOURS.get(scheme, "k"),
+                lw=WIDTHS.get(scheme, 1.5),
                 marker="o",
-                markersize=3,
+                markersize=WIDTHS.get(scheme, 1.5) + 1.0,
                 label=f"{scheme.upper()}-MPC, {direction}",
             )
     for row, design in enumerate(designs):
         what = "W designed for each |f|" if design == "per_push" else "W of the scenario file"
         left, right = axes[row]
-        left.axvline(f_max, color="k", lw=1.0, ls="--")
+        left.axvline(f_max, color="crimson", lw=1.2, ls="--", zorder=5)
         left.annotate(
             f" f_max (27) = {f_max:.1f} N", (f_max, 0.5), fontsize=8, rotation=90, va="center"
         )
