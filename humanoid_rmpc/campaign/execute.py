@@ -18,6 +18,9 @@ from typing import Any
 import numpy as np
 
 from humanoid_rmpc import __version__
+from humanoid_rmpc.app.controller import build_setup
+from humanoid_rmpc.app.runner import run
+from humanoid_rmpc.app.summary import exit_code, summarize
 from humanoid_rmpc.campaign.grid import RunSpec
 from humanoid_rmpc.errors import ScenarioError
 from humanoid_rmpc.scenario.schema import Scenario, parse_scenario
@@ -101,10 +104,6 @@ def _field(summary: dict, dotted: str) -> Any:
 
 def run_one(spec: RunSpec, record: tuple[str, ...] = (), fault: str = "") -> dict:
     """Simulate one run; returns its row (see OUTCOME_COLUMNS)."""
-    from humanoid_rmpc.app.controller import build_setup
-    from humanoid_rmpc.app.runner import run
-    from humanoid_rmpc.app.summary import exit_code, summarize
-
     _fault(spec.run_id, fault)
     start = time.perf_counter()
     scenario = parse_scenario(spec.scenario_data(), name=spec.name)

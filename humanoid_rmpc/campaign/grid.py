@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from humanoid_rmpc.app.controller import build_setup
 from humanoid_rmpc.campaign.spec import Axis, Campaign, Override
 from humanoid_rmpc.errors import ScenarioError
 from humanoid_rmpc.scenario.overrides import apply_overrides, path_name
@@ -112,8 +113,6 @@ def _run_id(overrides: list[Override], values: dict) -> str:
 
 def expand(campaign: Campaign) -> CampaignRuns:
     """Every run of ``campaign``, validated; raises a one-line ScenarioError on a bad value."""
-    from humanoid_rmpc.app.controller import build_setup
-
     name = campaign.scenario.stem
     base_data, base = _validated(read_scenario_data(campaign.scenario), list(campaign.fixed), name)
     try:
