@@ -7,7 +7,9 @@ direction (a grid of directions is kept apart; random directions are pooled). Pe
   tolerance at some tick; ``relaxed_runs`` / ``relaxed_periods``: runs with, and the number of, MPC
   periods whose terminal constraint (29) was relaxed; ``rejected``: runs for which no controller
   exists (𝒫 ⊖ 𝒩 ⊖ KZ empty); ``errors``: runs that raised twice;
-- ``cop_min_margin_m`` (worst over the runs that ran) and ``tube_max_gauge`` (largest);
+- ``cop_min_margin_m`` (worst over the runs that ran: −inf once a run has no foot on the
+  ground), ``cop_min_margin_up_m`` (worst over the runs that did not fall) and
+  ``tube_max_gauge`` (largest);
 - ``empirical_f_max_n``: the largest push magnitude F of the group such that every run with a
   magnitude ≤ F survived (None if the smallest one already failed); ``first_failure_n``: the
   smallest magnitude with a run that did not survive.
@@ -48,7 +50,8 @@ def empirical_f_max(rows: list[dict]) -> tuple[float | None, float | None]:
 
 def group_stats(rows: list[dict]) -> dict:
     ran = [r for r in rows if r["status"] == "ran"]
-    margins = _finite(r["cop_min_margin_m"] for r in ran)
+    margins = [r["cop_min_margin_m"] for r in ran if r["cop_min_margin_m"] is not None]
+    up = [r["cop_min_margin_m"] for r in ran if not r["fell"] and r["cop_min_margin_m"] is not None]
     gauges = _finite(r["tube_max_gauge"] for r in ran)
     out = {
         "runs": len(rows),
@@ -62,6 +65,7 @@ def group_stats(rows: list[dict]) -> dict:
         "rejected": sum(r["status"] == "rejected" for r in rows),
         "errors": sum(r["status"] == "error" for r in rows),
         "cop_min_margin_m": min(margins) if margins else None,
+        "cop_min_margin_up_m": min(up) if up else None,
         "tube_max_gauge": max(gauges) if gauges else None,
         "wall_s_mean": (sum(_finite(r["wall_s"] for r in ran)) / len(ran)) if ran else None,
     }
@@ -69,6 +73,11 @@ def group_stats(rows: list[dict]) -> dict:
         out["empirical_f_max_n"], out["first_failure_n"] = empirical_f_max(rows)
         out["push_magnitude_max_n"] = max(r["push_magnitude_n"] for r in rows)
     return out
+
+
+def _order(key: tuple) -> tuple:
+    """Numbers in numeric order, then text."""
+    return tuple((0, v, "") if isinstance(v, int | float) else (1, 0, str(v)) for v in key)
 
 
 def summarize_campaign(rows: list[dict], grid_keys: set[str], meta: dict) -> dict:
@@ -83,7 +92,7 @@ def summarize_campaign(rows: list[dict], grid_keys: set[str], meta: dict) -> dic
         "total": group_stats(rows) if rows else {"runs": 0},
         "groups": [
             {**dict(zip(keys, key, strict=True)), **group_stats(groups[key])}
-            for key in sorted(groups, key=lambda k: tuple(str(v) for v in k))
+            for key in sorted(groups, key=_order)
         ],
     }
 
@@ -97,11 +106,12 @@ def format_summary(summary: dict) -> str:
     keys = summary["group_by"]
     head = "".join(f"{k.removeprefix('push_'):>15}" for k in keys)
     has_push = any("empirical_f_max_n" in g for g in summary["groups"])
+    partial = "" if summary["complete"] else f" (PARTIAL: of {summary['runs_planned']} planned)"
     lines = [
-        f"{summary['campaign']}: {summary['total']['runs']} runs, "
+        f"{summary['campaign']}: {summary['total']['runs']} runs{partial}, "
         f"theoretical f_max (27) = {summary['f_max_n']:.1f} N",
         head + "   runs  survived  falls  CoP out  relaxed (runs/periods)  min margin [mm]"
-        "  max gauge" + ("  empirical f_max [N]" if has_push else ""),
+        "  (not fallen)  max gauge" + ("  empirical f_max [N]" if has_push else ""),
     ]
     for g in summary["groups"]:
         cells = "".join(f"{str(g[k]):>15}" for k in keys)
@@ -109,7 +119,7 @@ def format_summary(summary: dict) -> str:
         line = (
             f"{cells}{g['runs']:7d}{g['survived']:10d}{g['falls']:7d}{g['cop_violations']:9d}"
             f"{g['relaxed_runs']:12d} / {g['relaxed_periods']:<9d}{_mm(g['cop_min_margin_m']):>17}"
-            f"{gauge:>11}"
+            f"{_mm(g['cop_min_margin_up_m']):>14}{gauge:>11}"
         )
         if has_push:
             f = g.get("empirical_f_max_n")
