@@ -3,6 +3,7 @@ killed worker or a raising run, resumption, the paper's f_max, one-line errors f
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -42,6 +43,9 @@ magnitude_n = [20.0, 45.0]
 direction_deg = [90.0]
 onset_s = [0.5]
 duration_s = [3.0]
+
+[record]
+summary = ["cp_final_m", "pushes.count"]
 """
 
 
@@ -74,6 +78,8 @@ def test_tiny_campaign_rows_hold_the_theory(tiny):
     for r in rows:
         assert r["status"] == "ran" and r["attempts"] == 1
         assert r["push_max_n"] >= r["push_magnitude_n"] - 1e-9  # the push was applied
+        # recorded summary fields: the random_T phase draws 3 pushes, then the constant one
+        assert r["summary.pushes.count"] >= 2 and len(json.loads(r["summary.cp_final_m"])) == 2
     for r in rows:
         inside_w = r["push_magnitude_n"] < W_PUSH
         if r["scheme"] in ("ol", "rcl") and inside_w:
