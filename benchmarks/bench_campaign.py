@@ -1,0 +1,80 @@
+"""Campaign throughput: lipm_random (fewer samples) on 1 and 2 workers, on the process pool and
+on a Dask LocalCluster, each into a fresh directory; prints runs/s and the 2-worker speed-up.
+
+    python benchmarks/bench_campaign.py [--samples 300] [--repeat 2]
+
+The time is the driver's execution phase (this_invocation.wall_s: pool start-up included; the
+LocalCluster is started before and not counted), for the same runs in every configuration.
+1 and 2 workers alternate ``--repeat`` times and the best rate of each is kept: on a machine
+shared with other work, the best of a few is the least disturbed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import tempfile
+from pathlib import Path
+
+from humanoid_rmpc.campaign.driver import run_campaign
+
+ROOT = Path(__file__).resolve().parents[1]
+CAMPAIGN = ROOT / "campaigns" / "lipm_random.toml"
+
+
+def _reduced(samples: int, folder: Path) -> Path:
+    text = CAMPAIGN.read_text(encoding="utf-8")
+    text = re.sub(r"^samples = \d+", f"samples = {samples}", text, flags=re.M)
+    scenario = (CAMPAIGN.parent / re.search(r'^scenario = "(.*)"', text, re.M).group(1)).resolve()
+    text = re.sub(r'^scenario = ".*"', f'scenario = "{scenario.as_posix()}"', text, flags=re.M)
+    path = folder / "lipm_random_bench.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _pool(path: Path, out: Path, workers: int) -> float:
+    summary = run_campaign(path, out, workers=workers, progress=False)
+    return summary["this_invocation"]["runs_per_s"]
+
+
+def _dask(path: Path, out: Path, workers: int) -> float:
+    from distributed import Client, LocalCluster
+
+    with (
+        LocalCluster(
+            host="127.0.0.1",
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        summary = run_campaign(path, out, client=client, progress=False)
+    return summary["this_invocation"]["runs_per_s"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=300, help="samples per scheme")
+    parser.add_argument("--repeat", type=int, default=2, help="alternations of 1 and 2 workers")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        path = _reduced(args.samples, folder)
+        print(f"lipm_random with {args.samples} samples per scheme: {3 * args.samples} runs")
+        for name, execute in (("pool", _pool), ("LocalCluster", _dask)):
+            rates: dict[int, list[float]] = {1: [], 2: []}
+            for i in range(args.repeat):
+                for w in (1, 2):
+                    rates[w].append(execute(path, folder / f"{name}{w}-{i}", w))
+            best = {w: max(r) for w, r in rates.items()}
+            every = "  ".join(f"{w}: " + ", ".join(f"{x:.1f}" for x in r) for w, r in rates.items())
+            print(
+                f"{name:13} 1 worker {best[1]:6.1f} runs/s   2 workers {best[2]:6.1f} runs/s"
+                f"   speed-up {best[2] / best[1]:.2f}x   (every try, runs/s: {every})"
+            )
+
+
+if __name__ == "__main__":
+    main()
