@@ -41,10 +41,18 @@ class _Attempts:
     def __init__(self, on_row: OnRow) -> None:
         self.on_row = on_row
         self.failures: dict[str, int] = {}
+        self.rows = 0  # rows handed to on_row
+        self._seen = 0
 
     def finished(self, spec: RunSpec, row: dict) -> None:
         row["attempts"] = self.failures.get(spec.run_id, 0) + 1
+        self.rows += 1
         self.on_row(row)
+
+    def progress(self) -> bool:
+        """Whether any row was recorded since the last call."""
+        seen, self._seen = self._seen, self.rows
+        return self.rows > seen
 
     def failed(self, spec: RunSpec, message: str) -> bool:
         """Count a failure; True if the run is to be tried again."""
@@ -52,6 +60,7 @@ class _Attempts:
         self.failures[spec.run_id] = n
         if n < MAX_ATTEMPTS:
             return True
+        self.rows += 1
         self.on_row(error_row(spec, message, n))
         return False
 
@@ -76,13 +85,21 @@ def _pool_pass(
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=_context())
     inflight: dict = {}
     lost: list[RunSpec] = []
+    broken = False
     try:
-        while (queue or inflight) and not lost:
-            while queue and len(inflight) < 2 * workers:
+        while (queue or inflight) and not broken:
+            while queue and len(inflight) < 2 * workers and not broken:
                 spec = queue.popleft()
-                inflight[pool.submit(run_one, spec, record, faults())] = spec
+                try:
+                    inflight[pool.submit(run_one, spec, record, faults())] = spec
+                except BrokenProcessPool:  # broke between two waits
+                    queue.appendleft(spec)
+                    broken = True
+            if not inflight:
+                break
             done, _ = wait(inflight, return_when=FIRST_COMPLETED)
-            if any(isinstance(f.exception(), BrokenProcessPool) for f in done):
+            if broken or any(isinstance(f.exception(), BrokenProcessPool) for f in done):
+                broken = True
                 done, _ = wait(inflight)  # the rest fail with the pool
             for future in done:
                 spec = inflight.pop(future)
@@ -97,6 +114,8 @@ def _pool_pass(
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     pool.shutdown(wait=True, cancel_futures=True)
+    if broken and not lost and not attempts.progress():
+        raise RuntimeError("the pool's worker processes die before running anything")
     return sorted(lost, key=lambda s: s.index)
 
 
