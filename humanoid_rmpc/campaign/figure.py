@@ -1,9 +1,9 @@
 """The campaign figure: survival rate against push magnitude and against impulse.
 
-One row of panels per W design (the file's W, or W designed for each push), left the magnitude
-[N] with the theoretical f_max (26)-(27) drawn, right the impulse |f|·duration [N s]; one colour
-per scheme (OL drawn widest, RCL narrowest, so that equal curves stay visible) and one line style
-per push direction. Random magnitudes (and impulses of random magnitudes or durations) are binned
+One row of panels per W design (the file's W, or W designed for each push) and push direction,
+left the magnitude [N] with the theoretical f_max (26)-(27) drawn, right the impulse
+|f|·duration [N s]; one colour per scheme (OL drawn widest, RCL narrowest, so that equal curves
+stay visible). Random magnitudes (and impulses of random magnitudes or durations) are binned
 in ``BINS`` bins; grid values are plotted as they are. Directions are kept apart when there are
 at most four, otherwise grouped in four 90° sectors around ±x and ±y.
 """
@@ -18,17 +18,24 @@ import numpy as np
 BINS = 12
 COLOURS = {"ol": "tab:blue", "cl": "tab:orange", "rcl": "tab:green"}
 WIDTHS = {"ol": 4.0, "cl": 2.5, "rcl": 1.2}  # [pt]
-STYLES = ("-", "--", ":", "-.")
 SECTORS = ("+x (±45°)", "+y (±45°)", "−x (±45°)", "−y (±45°)")
 
 
 def _direction_labels(rows: list[dict]) -> list[str]:
     directions = [r["push_direction_deg"] for r in rows]
     distinct = sorted(set(directions))
-    if len(distinct) <= len(STYLES):
+    if len(distinct) <= len(SECTORS):
         return [f"{d:g}°" for d in directions]
     sector = np.round(np.mod(np.asarray(directions, dtype=float), 360.0) / 90.0).astype(int) % 4
     return [SECTORS[s] for s in sector]
+
+
+def _panel(key: tuple[str, str]) -> tuple:
+    """Panels: W designs, then directions in angle order (sector labels in their own order)."""
+    design, direction = key
+    if direction in SECTORS:
+        return design, SECTORS.index(direction)
+    return design, float(direction.rstrip("°"))
 
 
 def _survival(x: np.ndarray, survived: np.ndarray, edges: np.ndarray | None):
@@ -64,43 +71,41 @@ def plot_survival(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    designs = sorted({r["push_design_w"] for r in rows})
     labels = _direction_labels(rows)
+    panels = sorted({(r["push_design_w"], labels[i]) for i, r in enumerate(rows)}, key=_panel)
     magnitude = np.array([r["push_magnitude_n"] for r in rows], dtype=float)
     impulse = np.array([r["push_impulse_ns"] for r in rows], dtype=float)
     survived = np.array([bool(r["survived"]) for r in rows], dtype=float)
     edges = {"m": _edges(magnitude, random_magnitude), "i": _edges(impulse, random_impulse)}
-    styles = {d: STYLES[i % len(STYLES)] for i, d in enumerate(sorted(set(labels)))}
     fig, axes = plt.subplots(
-        len(designs), 2, figsize=(11, 3.6 * len(designs)), squeeze=False, sharey=True
+        len(panels), 2, figsize=(11, 3.2 * len(panels)), squeeze=False, sharey=True
     )
     groups: dict[tuple, list[int]] = defaultdict(list)
     for i, r in enumerate(rows):
-        groups[(r["push_design_w"], r["scheme"], labels[i])].append(i)
-    for (design, scheme, direction), index in sorted(groups.items()):
-        row = designs.index(design)
+        groups[(r["push_design_w"], labels[i], r["scheme"])].append(i)
+    for (design, direction, scheme), index in sorted(groups.items()):
+        row = panels.index((design, direction))
         index = np.asarray(index)
         for col, (values, key) in enumerate(((magnitude, "m"), (impulse, "i"))):
             x, rate = _survival(values[index], survived[index], edges[key])
             axes[row, col].plot(
                 x,
                 rate,
-                STYLES[0] if len(styles) == 1 else styles[direction],
                 color=COLOURS.get(scheme, "k"),
                 lw=WIDTHS.get(scheme, 1.5),
                 marker="o",
                 markersize=WIDTHS.get(scheme, 1.5) + 1.0,
-                label=f"{scheme.upper()}-MPC, {direction}",
+                label=f"{scheme.upper()}-MPC ({len(index)} runs)",
             )
-    for row, design in enumerate(designs):
+    for row, (design, direction) in enumerate(panels):
         what = "W designed for each |f|" if design == "per_push" else "W of the scenario file"
         left, right = axes[row]
         left.axvline(f_max, color="crimson", lw=1.2, ls="--", zorder=5)
         left.annotate(
             f" f_max (27) = {f_max:.1f} N", (f_max, 0.5), fontsize=8, rotation=90, va="center"
         )
-        left.set_title(f"{what}: survival against |f|", fontsize=10)
-        right.set_title(f"{what}: survival against impulse", fontsize=10)
+        left.set_title(f"{what}, push towards {direction}: survival against |f|", fontsize=9)
+        right.set_title(f"{what}, push towards {direction}: against impulse", fontsize=9)
         left.set_xlabel("push magnitude |f| [N]")
         right.set_xlabel("impulse |f| · duration [N s]")
         left.set_ylabel("survival rate")
