@@ -130,7 +130,7 @@ def test_local_cluster_gives_the_same_rows(tiny, tmp_path):
 
 def _faulty(path: Path) -> tuple[str, str]:
     runs = expand(load_campaign(path)).runs
-    return runs[3].run_id, runs[8].run_id  # one to kill its worker, one to raise
+    return runs[9].run_id, runs[4].run_id  # one to kill its worker, one to raise
 
 
 def _check_faults(rows: list[dict], reference: list[dict], killer: str, raiser: str, died: str):

@@ -19,8 +19,9 @@ from pathlib import Path
 
 from humanoid_rmpc import __version__
 from humanoid_rmpc.app.summary import write_json_atomic
-from humanoid_rmpc.campaign.executors import connect, run_dask, run_pool
+from humanoid_rmpc.campaign.cluster import connect, run_dask
 from humanoid_rmpc.campaign.grid import expand
+from humanoid_rmpc.campaign.pool import run_pool
 from humanoid_rmpc.campaign.report import summarize_campaign
 from humanoid_rmpc.campaign.spec import load_campaign
 from humanoid_rmpc.campaign.store import RunStore, table, write_table_atomic

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -29,6 +30,9 @@ from humanoid_rmpc.scenario.schema import Scenario, parse_scenario
 # run: "exit:<run_id>" ends the worker process (os._exit) when it starts that run,
 # "raise:<run_id>" makes the run raise; several comma-separated. Unset in normal use.
 FAULT_ENV = "HUMANOID_RMPC_CAMPAIGN_FAULT"
+
+MAX_ATTEMPTS = 2  # a failed run is retried once
+OnRow = Callable[[dict], None]
 
 # Columns every row has, after the run id and the axis values (store.py types them).
 OUTCOME_COLUMNS = (
@@ -159,3 +163,49 @@ def error_row(spec: RunSpec, message: str, attempts: int) -> dict:
         message=message.splitlines()[0][:500] if message else "error",
         attempts=attempts,
     )
+
+
+def failure_message(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: {exc}"
+
+
+def run_batch(specs: list[RunSpec], record: tuple[str, ...] = (), fault: str = "") -> list:
+    """Several runs in one task: [(row, None) or (None, message)] per run, in order; a run that
+    raises does not stop the others."""
+    out = []
+    for spec in specs:
+        try:
+            out.append((run_one(spec, record, fault), None))
+        except Exception as exc:
+            out.append((None, failure_message(exc)))
+    return out
+
+
+class Attempts:
+    """Counts each run's attempts; records the error row once they are used up."""
+
+    def __init__(self, on_row: OnRow) -> None:
+        self.on_row = on_row
+        self.failures: dict[str, int] = {}
+        self.rows = 0  # rows handed to on_row
+        self._seen = 0
+
+    def finished(self, spec: RunSpec, row: dict) -> None:
+        row["attempts"] = self.failures.get(spec.run_id, 0) + 1
+        self.rows += 1
+        self.on_row(row)
+
+    def progress(self) -> bool:
+        """Whether any row was recorded since the last call."""
+        seen, self._seen = self._seen, self.rows
+        return self.rows > seen
+
+    def failed(self, spec: RunSpec, message: str) -> bool:
+        """Count a failure; True if the run is to be tried again."""
+        n = self.failures.get(spec.run_id, 0) + 1
+        self.failures[spec.run_id] = n
+        if n < MAX_ATTEMPTS:
+            return True
+        self.rows += 1
+        self.on_row(error_row(spec, message, n))
+        return False

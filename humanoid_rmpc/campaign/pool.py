@@ -1,0 +1,89 @@
+"""The local executor: a ``concurrent.futures.ProcessPoolExecutor`` (``--workers``, default: the
+cores), no scheduler needed.
+
+The processes are forked from a fork server that has imported the simulation once (never from
+the campaign's process, whose threads a fork would copy mid-state). Each finished row is handed
+to ``on_row`` in the campaign's process at once. A run that raises is retried once, then recorded
+as an error row. A worker that dies breaks the whole pool and fails every run in flight; those
+runs are then re-run one at a time, each in a fresh one-worker pool, so the run that kills its
+worker is found (retried once, then an error row) and the others lose nothing.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections import deque
+from collections.abc import Iterable
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+
+from humanoid_rmpc.campaign.execute import Attempts, OnRow, failure_message, faults, run_one
+from humanoid_rmpc.campaign.grid import RunSpec
+
+WORKER_DIED = "the worker process running it died"
+
+
+def _context() -> multiprocessing.context.BaseContext:
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(["humanoid_rmpc.campaign.execute", "humanoid_rmpc.app.runner"])
+    return context
+
+
+def _pool_pass(
+    queue: deque[RunSpec], workers: int, record: tuple[str, ...], attempts: Attempts
+) -> list[RunSpec]:
+    """Run ``queue`` on one pool until it is empty or the pool breaks; returns the runs that
+    were in flight when it broke (none of which can be blamed yet)."""
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=_context())
+    inflight: dict = {}
+    lost: list[RunSpec] = []
+    broken = False
+    try:
+        while (queue or inflight) and not broken:
+            while queue and len(inflight) < 2 * workers and not broken:
+                spec = queue.popleft()
+                try:
+                    inflight[pool.submit(run_one, spec, record, faults())] = spec
+                except BrokenProcessPool:  # broke between two waits
+                    queue.appendleft(spec)
+                    broken = True
+            if not inflight:
+                break
+            done, _ = wait(inflight, return_when=FIRST_COMPLETED)
+            if broken or any(isinstance(f.exception(), BrokenProcessPool) for f in done):
+                broken = True
+                done, _ = wait(inflight)  # the rest fail with the pool
+            for future in done:
+                spec = inflight.pop(future)
+                exc = future.exception()
+                if exc is None:
+                    attempts.finished(spec, future.result())
+                elif isinstance(exc, BrokenProcessPool):
+                    lost.append(spec)
+                elif attempts.failed(spec, failure_message(exc)):
+                    queue.appendleft(spec)
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True, cancel_futures=True)
+    if broken and not lost and not attempts.progress():
+        raise RuntimeError("the pool's worker processes die before running anything")
+    return sorted(lost, key=lambda s: s.index)
+
+
+def run_pool(runs: Iterable[RunSpec], workers: int, record: tuple[str, ...], on_row: OnRow) -> None:
+    """Every run on a local pool of ``workers`` processes."""
+    attempts = Attempts(on_row)
+    queue = deque(runs)
+    while queue:
+        lost = _pool_pass(queue, workers, record, attempts)
+        if len(lost) == 1:  # it was alone in flight: it killed its worker
+            if attempts.failed(lost[0], WORKER_DIED):
+                queue.appendleft(lost[0])
+            continue
+        for spec in lost:  # one at a time, to find the one that kills its worker
+            while _pool_pass(deque([spec]), 1, record, attempts):
+                if not attempts.failed(spec, WORKER_DIED):
+                    break
