@@ -1,4 +1,5 @@
-"""Command line: ``humanoid-rmpc run SCENARIO``, ``margins``, ``model-error``, ``list``, ``fields``.
+"""Command line: ``humanoid-rmpc run SCENARIO``, ``margins``, ``model-error``, ``list``, ``fields``,
+``campaign``.
 
 SCENARIO is a file or the name of a shipped scenario. Bad input (a malformed scenario, an unknown
 key, an inconsistent rate, a W the theory cannot handle, a bad option or output path) prints one
@@ -25,6 +26,7 @@ from humanoid_rmpc.app.cli_scenario import (
     add_scenario_argument,
     scenario_from_args,
 )
+from humanoid_rmpc.campaign.command import add_campaign_command, campaign_command
 from humanoid_rmpc.errors import HumanoidRmpcError
 
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "paper_s1_shift.toml"
@@ -69,6 +71,7 @@ def _parser() -> argparse.ArgumentParser:
         "the hull covers them all",
     )
     add_reference_commands(sub)
+    add_campaign_command(sub)
     return parser
 
 
@@ -266,6 +269,8 @@ def main(argv: list[str] | None = None) -> int:
             return _model_error(args)
         if args.command in REFERENCE_COMMANDS:
             return REFERENCE_COMMANDS[args.command](args)
+        if args.command == "campaign":
+            return campaign_command(args)
         return _run(args)
     except HumanoidRmpcError as exc:
         print(f"humanoid-rmpc: error: {exc}", file=sys.stderr)
