@@ -30,7 +30,7 @@ from humanoid_rmpc.scenario.spec import Spec, specs
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 TIME_LIMIT = 5.0  # [s] per case
-LIPM, WALK = "paper_s2_uncertainty", "walk_forward"
+LIPM, WALK, STEPPING = "paper_s2_uncertainty", "walk_forward", "push_recovery_stepping"
 
 
 def _data(name: str) -> dict:
@@ -46,6 +46,7 @@ TABLES = {
     "uncertainty": (LIPM, "uncertainty", ("uncertainty",)),
     "plan": (LIPM, "plan", ("plan",)),
     "plan.walk": (WALK, "plan.walk", ("plan", "walk")),
+    "plan.adapt": (STEPPING, "plan.adapt", ("plan", "adapt")),
     "plan.phases[]": (LIPM, "plan.phases[0]", ("plan", "phases", 0)),
     "plan.desired[]": (LIPM, "plan.desired[0]", ("plan", "desired", 0)),
     "disturbance[]": (LIPM, "disturbance[0]", ("disturbance", 0)),  # a constant phase
@@ -324,6 +325,43 @@ HANDWRITTEN = [
     ("a 900 kB value", LIPM, {"duration_s": "x" * 900_000}, "duration_s"),
     ("a 10 MB key", LIPM, {"robot." + "k" * 10_000: 1.0}, "robot.kkkk"),
     ("a key with a newline", LIPM, {"robot.a\nb": 1.0}, "robot.a b"),
+    (
+        "adaptation with desired-CoP overrides",
+        LIPM,
+        {"plan.adapt": {"enabled": True}},
+        "plan.desired",
+    ),
+    (
+        "inserted step not a multiple of T",
+        STEPPING,
+        {"plan.adapt.step_single_support_s": 0.55},
+        "plan.adapt.step_single_support_s",
+    ),
+    (
+        "inserted double support not a multiple of T",
+        STEPPING,
+        {"plan.adapt.step_double_support_s": 0.05},
+        "plan.adapt.step_double_support_s",
+    ),
+    ("reach width from 0", STEPPING, {"plan.adapt.reach_width_m": [0.0, 0.4]}, "reach_width_m"),
+    (
+        "reach forward without 0",
+        STEPPING,
+        {"plan.adapt.reach_forward_m": [0.05, 0.3]},
+        "plan.adapt.reach_forward_m",
+    ),
+    (
+        "stance wider than the reach",
+        STEPPING,
+        {"plan.adapt.reach_width_m": [0.25, 0.45]},
+        "plan.adapt.reach_width_m",
+    ),
+    (
+        "planned step beyond the reach",
+        WALK,
+        {"plan.adapt": {"enabled": True, "reach_forward_m": [-0.3, 0.1]}},
+        "plan.adapt.reach_forward_m",
+    ),
 ]
 
 

@@ -18,6 +18,7 @@ from humanoid_rmpc.control.mpc import MpcFormulation, MpcWeights, RobustMpc
 from humanoid_rmpc.control.mpc_constraints import two_sided_rows
 from humanoid_rmpc.errors import EmptySetError, ScenarioError
 from humanoid_rmpc.plan.footsteps import FootstepPlan
+from humanoid_rmpc.plan.reach import Reach, unreachable_step
 from humanoid_rmpc.scenario.schema import PlanParams, Scenario
 from humanoid_rmpc.theory.lipm import natural_frequency
 from humanoid_rmpc.theory.margins import (
@@ -82,6 +83,8 @@ def build_setup(scenario: Scenario) -> ControllerSetup:
             resolve_desired(scenario.plan, plan, tightened), robot.foot_length, robot.foot_width, T
         )
     _check_initial_desired(scenario, plan, tightened[0])
+    if scenario.plan.adapt.enabled:
+        _check_reach(scenario, plan)
     push_limit = min(max_push(p, robot.mass, omega, scenario.timing.tau) for p in plan.polygons())
     setup = ControllerSetup(scenario, omega, margins, plan, tuple(tightened), push_limit)
     return replace(setup, formulation=mpc_formulation(setup))
@@ -104,6 +107,36 @@ def _check_initial_desired(scenario: Scenario, plan: FootstepPlan, tightened: Po
             f"the desired CoP at t = 0 must lie in 𝒫 ⊖ 𝒩 ⊖ KZ of the first phase "
             f"({outside * 1e3:.1f} mm outside)",
         )
+
+
+def _check_reach(scenario: Scenario, plan: FootstepPlan) -> None:
+    """With footstep adaptation every planned step must be reachable (the footstep QP holds
+    the steps it moves to the same reach), and so must the standing stance (an inserted step
+    starts from it)."""
+    adapt = scenario.plan.adapt
+    reach = Reach(adapt.reach_forward, adapt.reach_width)
+    out = unreachable_step(plan, reach)
+    if out is not None:
+        i, what, offset, bound = out
+        key = "reach_forward_m" if what == "forward" else "reach_width_m"
+        raise ScenarioError(
+            f"plan.adapt.{key}",
+            list(getattr(adapt, key[:-2])),
+            f"a reach that holds every planned step (phase {i} lands {offset:.3f} m "
+            f"{what}, beyond {bound:.3f} m)",
+        )
+    last = plan.phases[-1]
+    if last.support == "both":
+        left, right = last.feet["left"], last.feet["right"]
+        normals, lo, hi = reach.rows(right.yaw, "left")
+        offset = normals @ (left.xy - right.xy)
+        if np.any(offset < lo - 1e-9) or np.any(offset > hi + 1e-9):
+            raise ScenarioError(
+                "plan.adapt.reach_width_m",
+                list(adapt.reach_width),
+                f"a reach that holds the final stance ({offset[0]:.3f} m forward, "
+                f"{offset[1]:.3f} m wide)",
+            )
 
 
 def resolve_desired(
@@ -129,10 +162,12 @@ def resolve_desired(
     return replace(params, desired=tuple(resolved))
 
 
-def mpc_formulation(setup: ControllerSetup) -> MpcFormulation:
-    """The scheme's horizon maps, cost factor and every plan polygon's rows, built once."""
+def mpc_formulation(setup: ControllerSetup, min_rows: int = 0) -> MpcFormulation:
+    """The scheme's horizon maps, cost factor and every plan polygon's rows, built once (with
+    at least ``min_rows`` rows per step, for polygons the plan does not have yet)."""
     s = setup.scenario
     rows = max(len(two_sided_rows(p)[0]) for p in setup.tightened)  # (19)'s rows per step
+    rows = max(rows, min_rows)
     formulation = MpcFormulation(
         scheme=s.mpc.scheme,
         margins=setup.margins,

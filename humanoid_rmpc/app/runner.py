@@ -27,6 +27,7 @@ from humanoid_rmpc.app.divergence import divergence
 from humanoid_rmpc.app.horizon import RunHorizons
 from humanoid_rmpc.app.lipm_loop import run_lipm
 from humanoid_rmpc.app.run_log import RECORDED, TICK_SERIES, complete_log
+from humanoid_rmpc.app.stepping_loop import Adaptation, run_stepping
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
 from humanoid_rmpc.control.tracking import TrackingController
 from humanoid_rmpc.errors import SolverError
@@ -49,6 +50,7 @@ class RunResult:
     mpc_inputs: tuple = ()  # every period's MpcInput, when run(..., keep_mpc_inputs=True)
     diverged_time: float | None = None  # [s] LIPM: the capture point left for good (see above)
     failure: str | None = None  # the simulation itself failed (MuJoCo blew up), from the plant
+    adaptation: Adaptation | None = None  # what footstep adaptation did ([plan.adapt])
 
 
 def make_plant(setup: ControllerSetup) -> Plant:
@@ -72,6 +74,7 @@ def make_plant(setup: ControllerSetup) -> Plant:
             s.plant.divergence,
             model_error=error,
             seed=s.plant.seed,
+            saturates=s.plant.cop_saturation,
         )
     from humanoid_rmpc.sim.humanoid_setup import make_humanoid_plant
 
@@ -100,11 +103,12 @@ class _Loop:
         )
         self.blocks: list[dict[str, np.ndarray]] = []
         self.failure: str | None = None  # the plant's, when its simulation failed
+        self.plan = setup.plan  # contact targets and supports (an adaptive plan changes it)
 
     def tick_by_tick(self, x: np.ndarray, first: int, last: int, phase: int):
         """Step the plant one tick at a time; returns (x, fell, fall_time)."""
-        setup, tracker, omega = self.setup, self.tracker, self.setup.omega
-        support = setup.plan.phases[phase].polygon
+        setup, tracker, omega, plan = self.setup, self.tracker, self.setup.omega, self.plan
+        support = plan.phases[phase].polygon
         rows = {key: [] for key in TICK_SERIES}
         record = getattr(self.plant, "tick_record", None)
         measurement = None
@@ -118,7 +122,7 @@ class _Loop:
                 com_velocity_reference=tracker.reference[:, 1].copy(),
                 com_height=setup.scenario.robot.com_height,
                 omega=omega,
-                contacts=setup.plan.contact_targets(t),
+                contacts=plan.contact_targets(t),
                 support=support,
             )
             push = self.schedule.force(k)
@@ -152,7 +156,7 @@ class _Loop:
         block = {key: np.asarray(value) for key, value in rows.items() if len(value)}
         n = len(block["time"])
         block["cop_reference"] = np.tile(self.tracker.cop_reference, (n, 1))
-        block["desired_cop"] = np.tile(self.setup.plan.desired_cop(block["time"][0]), (n, 1))
+        block["desired_cop"] = np.tile(self.plan.desired_cop(block["time"][0]), (n, 1))
         block["phase"] = np.full(n, phase)
         self.blocks.append(block)
 
@@ -182,14 +186,20 @@ def run(
     """
     plant = plant if plant is not None else make_plant(setup)
     loop = _Loop(setup, plant)
-    mpc = build_mpc(setup)
     x = _state(plant.measure())
     start = time.perf_counter()
-    if closed_form and isinstance(plant, LipmPlant):
+    adaptation = None
+    if setup.scenario.plan.adapt.enabled:  # the plan changes during the run: tick by tick
+        log, mpc_log, stop, fell, fall_time, kept, setup, adaptation = run_stepping(
+            setup, loop, x, progress, keep_mpc_inputs
+        )
+    elif closed_form and isinstance(plant, LipmPlant) and not plant.saturates:
+        mpc = build_mpc(setup)
         log, mpc_log, stop, fell, fall_time, kept = run_lipm(
             setup, plant, mpc, loop.schedule, x, progress, keep_mpc_inputs
         )
     else:
+        mpc = build_mpc(setup)
         log, mpc_log, stop, fell, fall_time, kept = _run_ticks(
             setup, loop, mpc, x, progress, keep_mpc_inputs
         )
@@ -217,6 +227,7 @@ def run(
         mpc_inputs=tuple(kept),
         diverged_time=diverged,
         failure=loop.failure,
+        adaptation=adaptation,
     )
 
 

@@ -79,12 +79,44 @@ def summarize(result: RunResult) -> dict:
         "wall_s": result.wall_time,
         "realtime_factor": duration / result.wall_time if result.wall_time > 0 else None,
     }
+    if result.adaptation is not None:
+        summary["adaptation"] = adaptation_summary(result)
     for key in ("wbc_solve_us", "plant_tick_us"):
         if key in log and log[key].size:
             summary[key] = _stats(log[key])
     if "wbc_failed_solves" in log and log["wbc_failed_solves"].size:
         summary["wbc_failures"] = int(log["wbc_failed_solves"][-1])
     return strict(summary)
+
+
+def adaptation_summary(result: RunResult) -> dict:
+    """What footstep adaptation did: MPC periods per decision, steps inserted, landings moved
+    (against the scenario's plan: the same phase, or an inserted step)."""
+    from humanoid_rmpc.app.stepping_loop import MODES
+
+    modes = result.log["mpc_mode"].astype(int)
+    counts = {f"{mode}_periods": int(np.count_nonzero(modes == i)) for i, mode in enumerate(MODES)}
+    planned, final = result.adaptation.planned.phases, result.setup.plan.phases
+    shifts = [
+        float(np.hypot(a.land.x - b.land.x, a.land.y - b.land.y))
+        for a, b in zip(planned, final, strict=False)
+        if a.land is not None and b.land is not None
+    ]
+    moved = [d for d in shifts if d > 1e-9]
+    retimed = sum(
+        1
+        for a, b in zip(planned, final, strict=False)
+        if a.land is not None and abs((a.end - a.start) - (b.end - b.start)) > 1e-9
+    )
+    decided = {phase for _, _, footsteps in result.adaptation.events for phase in footsteps}
+    return {
+        **counts,
+        "inserted_steps": result.adaptation.inserted_steps,
+        "steps_decided": len(decided),  # steps whose landing the footstep QP chose
+        "landings_moved": len(moved),  # landings off the plan (later ones keep their strides)
+        "steps_retimed": retimed,
+        "max_landing_shift_m": max(moved, default=0.0),
+    }
 
 
 def strict(value):

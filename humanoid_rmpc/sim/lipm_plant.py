@@ -6,6 +6,12 @@ The measured CoP is the applied one. A fall (divergence) is declared when the ca
 lies farther than ``divergence`` [m] outside the support polygon. Besides :meth:`step`, the
 closed loop can run this plant a whole run at a time (``sim.lipm_batch``).
 
+Optionally the applied CoP saturates on the support polygon (``saturates``): a commanded CoP
+outside 𝒫 is applied at the nearest point of 𝒫, as a sole cannot push outside itself. The
+paper's analysis has no saturation (the default); beyond W, where the tracking law commands a
+CoP outside 𝒫, a saturating plant is the one whose fall means something. Such a plant is
+stepped tick by tick (the closed form is linear).
+
 Optionally the plant also realises a model error: the applied CoP is p + g with g drawn uniformly
 in the box 𝒩 every τ (seeded), as the full body does with its unmodelled n; the robust margins
 must then hold with the model error in the tube (``theory.margins``).
@@ -30,6 +36,7 @@ class LipmPlant:
         divergence: float,
         model_error: tuple[np.ndarray, np.ndarray] | None = None,
         seed: int = 0,
+        saturates: bool = False,
     ) -> None:
         self.mass = mass  # [kg]
         self.com_height = com_height  # [m]
@@ -44,6 +51,7 @@ class LipmPlant:
         self._fell = False
         self.model_error = model_error  # (lo (2,), hi (2,)) box of g [m], or None
         self._rng = np.random.default_rng(seed)
+        self.saturates = saturates  # the applied CoP stays in the support polygon
 
     def draw_errors(self, n: int) -> np.ndarray:
         """The next n model-error draws g (n, 2) [m] (zeros without a model error); drawing a
@@ -78,9 +86,23 @@ class LipmPlant:
     def step(self, command: TickCommand, push_force: np.ndarray) -> Measurement:
         v = push_to_uncertainty(push_force, self.mass, self.omega)
         self._cop = np.asarray(command.cop, dtype=float) + self.draw_errors(1)[0]
+        if self.saturates:
+            self._cop = nearest_point(command.support, self._cop)
         self.state = self.state @ self.A.T + np.outer(self._cop + v, self.B)
         self.time += self.tau
         capture_point = self.state[:, 0] + self.state[:, 1] / self.omega
         if -command.support.signed_distance(capture_point) > self.divergence:
             self._fell = True
         return self.measure()
+
+
+def nearest_point(polygon, point: np.ndarray) -> np.ndarray:
+    """The point of a convex polygon nearest to ``point`` (2,) [m] (itself when inside)."""
+    if np.all(polygon.H @ point <= polygon.h):
+        return point
+    verts = polygon.vertices()
+    ends = np.roll(verts, -1, axis=0)
+    edges = ends - verts
+    share = np.clip(((point - verts) * edges).sum(axis=1) / (edges * edges).sum(axis=1), 0.0, 1.0)
+    closest = verts + share[:, None] * edges
+    return closest[np.argmin(((closest - point) ** 2).sum(axis=1))]

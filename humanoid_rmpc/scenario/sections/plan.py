@@ -8,6 +8,8 @@ from dataclasses import dataclass, replace
 
 from humanoid_rmpc.errors import ScenarioError
 from humanoid_rmpc.scenario.fields import Table, check_multiple
+from humanoid_rmpc.scenario.sections.adapt import SECTION as ADAPT_SECTION
+from humanoid_rmpc.scenario.sections.adapt import AdaptParams, read_adapt
 from humanoid_rmpc.scenario.spec import (
     DURATION_MAX,
     POSITION_MAX,
@@ -105,6 +107,7 @@ class PlanParams:
     )
     phases: tuple[Phase, ...] = (Phase(duration=1.0, support="both"),)
     desired: tuple[DesiredOverride, ...] = ()
+    adapt: AdaptParams = AdaptParams()
 
 
 SECTIONS = (
@@ -124,6 +127,7 @@ SECTIONS = (
         "A walk by its stride: phases initial double support, then per step single support "
         "and double support, and a closing step (`humanoid_rmpc/scenario/walk.py`).",
     ),
+    ADAPT_SECTION,
     Section("plan.phases[]", Phase, "An array of tables, in time order."),
     Section(
         "plan.desired[]",
@@ -182,11 +186,17 @@ def read_plan(t: Table, period: float) -> PlanParams:
     if not phases:
         raise ScenarioError(t.name("phases"), [], "expected at least one phase")
     desired = [read_desired(o) for o in t.tables("desired")]
+    adapt = read_adapt(t.table("adapt"), period)
     t.finish()
+    if adapt.enabled and desired:
+        raise ScenarioError(
+            t.name("desired"), len(desired), "no overrides with plan.adapt (p_d follows the feet)"
+        )
     if values["cop_transfer"] > 0.0:
         check_multiple(t.name("cop_transfer_s"), values["cop_transfer"], period, "the MPC period T")
     return replace(
         PlanParams(**values),
         phases=tuple(phases),
         desired=tuple(sorted(desired, key=lambda o: o.start)),
+        adapt=adapt,
     )

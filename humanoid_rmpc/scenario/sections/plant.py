@@ -60,6 +60,13 @@ class PlantParams:
         meaning="LIPM: realise a CoP error drawn uniformly in 𝒩 every τ",
     )
     seed: int = integer("seed", 0, low=0, meaning="LIPM: seed of the model-error draws")
+    cop_saturation: bool = boolean(
+        "cop_saturation",
+        False,
+        meaning="LIPM: a commanded CoP outside the support polygon is applied at its nearest "
+        "point of the polygon (a sole cannot push outside itself); off, the CoP is applied as "
+        "commanded, the paper's linear analysis",
+    )
 
 
 SECTION = Section(

@@ -1,0 +1,104 @@
+"""The closed loop with footstep adaptation (``[plan.adapt] enabled``), tick by tick on any plant.
+
+Per period: the :class:`~humanoid_rmpc.app.stepping.FootstepAdapter` decides the MPC solution
+and, when footsteps move, the plan; the plant's ticks then take their contact targets and support
+polygon from the plan as it now is (a swing in flight follows its re-planned path). While the
+plan is still the scenario's, the fixed QP gets exactly the input of a run without adaptation.
+After the run the log's derived series (CoP margin, divergence) are computed against the final
+plan: the soles where they actually were.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from humanoid_rmpc.app.controller import ControllerSetup
+from humanoid_rmpc.app.horizon import RunHorizons
+from humanoid_rmpc.app.stepping import FootstepAdapter
+from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
+from humanoid_rmpc.errors import SolverError
+from humanoid_rmpc.plan.footsteps import FootstepPlan
+
+MODES = ("fixed", "adapted", "retimed", "inserted", "relaxed")
+
+
+@dataclass(frozen=True)
+class Adaptation:
+    """What adaptation did in a run."""
+
+    planned: FootstepPlan  # the scenario's plan
+    events: tuple  # (time [s], mode, {plan phase: (2,) landing [m]}) per period it moved feet
+    inserted_steps: int
+
+
+def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
+    """Returns (log, mpc log, stop, fell, fall time, kept inputs, final setup, Adaptation)."""
+    timing = setup.scenario.timing
+    tracker = loop.tracker
+    tracker.reset(x, x[:, 0])
+    adapter = FootstepAdapter(setup)
+    n_ticks = round(setup.scenario.duration / timing.tau)
+    per = timing.ticks_per_mpc
+    periods = -(-n_ticks // per)
+    horizons = RunHorizons(setup, periods)
+    zero_velocity = np.zeros((timing.horizon, 2))
+    mpc_log: dict[str, list] = {
+        "mpc_time": [],
+        "mpc_solve_us": [],
+        "mpc_relaxed": [],
+        "mpc_mode": [],  # index into MODES
+    }
+    events, kept = [], []
+    stop, fell, fall_time = "completed", False, None
+    for k in range(periods):
+        first = k * per
+        t = first * timing.tau
+        data = None
+        if not adapter.changed:
+            polygons = horizons.polygons(k)
+            data = MpcInput(
+                state=x,
+                reference_state=tracker.reference,
+                polygons=polygons,
+                terminal_polygon=polygons[-1],
+                desired_cop=horizons.desired_cop(k),
+                desired_com=horizons.desired_com(k),
+                desired_com_velocity=zero_velocity,
+            )
+        mpc_log["mpc_time"].append(t)
+        try:
+            decision = adapter.decide(t, x, tracker.reference, data)
+        except (MpcInfeasible, SolverError) as exc:
+            mpc_log["mpc_solve_us"].append(np.nan)
+            mpc_log["mpc_relaxed"].append(False)
+            mpc_log["mpc_mode"].append(0)
+            stop = f"MPC failed at t = {t:.3f} s ({exc.status})"
+            break
+        solution = decision.solution
+        if keep_mpc_inputs:
+            kept.append((t, x.copy(), tracker.reference.copy(), decision.mode))
+        mpc_log["mpc_solve_us"].append(solution.solve_time_us)
+        mpc_log["mpc_relaxed"].append(solution.relaxed)
+        mpc_log["mpc_mode"].append(MODES.index(decision.mode))
+        if decision.footsteps:
+            events.append((t, decision.mode, decision.footsteps))
+        loop.plan = adapter.plan
+        tracker.reset(solution.initial_reference, solution.cop_reference[0])
+        last = min(first + per, n_ticks)
+        x, fell, fall_time = loop.tick_by_tick(x, first, last, adapter.plan.phase_index(t))
+        if progress is not None:
+            progress(last, n_ticks)
+        if loop.failure is not None:
+            stop = loop.failure
+            break
+        if fell:
+            stop = f"fell at t = {fall_time:.3f} s"
+            break
+    plan = adapter.plan
+    tightened = tuple(adapter.builder.tightened(plan, i) for i in range(len(plan.phases)))
+    final = replace(setup, plan=plan, tightened=tightened)
+    loop.setup = final
+    adaptation = Adaptation(setup.plan, tuple(events), plan.inserted)
+    return loop.log(), mpc_log, stop, fell, fall_time, kept, final, adaptation

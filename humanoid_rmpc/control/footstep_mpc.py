@@ -1,0 +1,338 @@
+"""The MPC with footstep variables (Herdt et al. 2010) on the robust margins, one QP a period.
+
+Decision variables, per horizontal axis a: the capture points ξ^1 … ξ^N of the reference (as in
+:mod:`~humanoid_rmpc.control.mpc`), RCL's tube coordinates w1, w2, and the positions f_1 … f_F
+of the footsteps of the horizon that are not frozen (:mod:`humanoid_rmpc.plan.footstep_horizon`):
+
+    y_a = [ξ_a (N), w_a (2, RCL), f_a (F)],   z = [y_x, y_y],   solved in whitened u = R z.
+
+Per period the data are d_a = [x^0_a (2), the fixed soles' coordinates (Q), the planned
+strides (F)]; every cost residual and constraint row is affine in (y, d), with matrices that
+depend only on the horizon's structure (which soles support which step, which are variables,
+the sole shapes): they are built once per structure and kept, so a period costs two small
+matrix-vector products and the backend's solve.
+
+Cost: (28) with p_d, c_d following the feet (p_d^j = the step's anchor Σ λ_i f_i), plus the
+stride term α_f |f_i − f_stance(i) − Δ_i|² (Δ_i the planned offset from the sole it steps
+from). Constraints, each a two-sided row:
+
+- (19) in the sole's frame: H_j (p^j − Σ λ_i f_i) ∈ [lo_j, hi_j] (or H_j p^j for a double
+  support whose soles are both known);
+- (29) on ξ^N in the last step's support, which moves with its footstep;
+- (30) w1, w2 ∈ W_t (RCL);
+- reachability: f_i − f_stance(i) in the stance sole's frame (:mod:`humanoid_rmpc.plan.reach`).
+
+As in the fixed-footstep MPC, an infeasible QP can be relaxed on the terminal rows (least
+violation, exact penalty ρ(Σs + ½|s|²)).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from humanoid_rmpc.control.mpc import MpcInfeasible, MpcSolution, MpcWeights
+from humanoid_rmpc.control.mpc_constraints import two_sided_rows
+from humanoid_rmpc.control.mpc_prediction import W_REGULARISATION, axis_maps
+from humanoid_rmpc.control.qp import QpInfeasible, make_backend
+from humanoid_rmpc.plan.footstep_horizon import FootstepHorizon
+from humanoid_rmpc.theory.margins import RobustMargins
+
+CACHE_SIZE = 256  # horizon structures kept (a walking gait goes through a few dozen)
+
+
+@dataclass(frozen=True)
+class FootstepInput:
+    state: np.ndarray  # (2, 2) measured x^0 per axis [c, ċ]
+    reference_state: np.ndarray  # (2, 2) previous reference propagated to now (OL)
+    horizon: FootstepHorizon
+
+
+@dataclass(frozen=True)
+class FootstepSolution(MpcSolution):
+    footsteps: np.ndarray = None  # (F, 2) [m] the footstep variables, in time order
+    cost: float = 0.0  # value of the objective (without the relaxation's penalty)
+
+
+@dataclass
+class _Structure:
+    """The matrices of one horizon structure (see the module docstring)."""
+
+    n_y: int
+    n_d: int
+    A: np.ndarray  # (r, n_y) weighted cost residuals over y_a
+    E: np.ndarray  # (r, n_d) ... over d_a
+    Rinv: np.ndarray  # (n_y, n_y) R_a⁻¹
+    Gw: np.ndarray  # (n_y, n_d) whitened gradient map R_a⁻ᵀ 2AᵀE
+    C: np.ndarray  # (m, 2 n_y) whitened rows
+    S: np.ndarray  # (m, 2 n_d) row shifts: bounds − S [d_x, d_y]
+    lo: np.ndarray  # (m,)
+    hi: np.ndarray  # (m,)
+    absolute: list  # (row slice, step index) of rows whose bounds come from a fixed polygon
+    terminal: slice
+    fixed: np.ndarray  # placement index of each fixed sole
+    relaxed_C: np.ndarray | None = None
+
+
+class FootstepMpc:
+    """The footstep QP of one scheme, solved every period (its backends keep their working
+    sets); matrices are kept per horizon structure."""
+
+    def __init__(
+        self,
+        scheme: str,
+        margins: RobustMargins,
+        period: float,
+        horizon: int,
+        weights: MpcWeights,
+        stride_weight: float,
+        solver: str = "daqp",
+        on_infeasible: str = "relax",
+        relax_weight: float = 1e4,
+    ) -> None:
+        if scheme not in ("ol", "cl", "rcl"):
+            raise ValueError(f"unknown scheme {scheme!r}")
+        self.scheme, self.margins, self.period, self.horizon = scheme, margins, period, horizon
+        self.weights, self.stride_weight = weights, stride_weight
+        self.solver, self.on_infeasible = solver, on_infeasible
+        self.relax_scale = float(np.sqrt(relax_weight))
+        rcl = scheme == "rcl"
+        self.n_w = 2 if rcl else 0
+        self.maps = axis_maps(
+            margins.omega, period, horizon, margins.tube_generators if rcl else None
+        )
+        self.tube = two_sided_rows(margins.tube_set) if rcl else None
+        out = np.vstack([self.maps.cop, self.maps.com, self.maps.com_velocity])
+        k = horizon + self.n_w
+        self._out_y, self._out_x0 = out[:, :k], out[:, k:]
+        self._structures: dict[tuple, _Structure] = {}
+        self._backends: dict[tuple[int, int], object] = {}
+        self._rows: dict[int, tuple] = {}  # id(polygon) → (polygon, two-sided rows)
+
+    # ---- structure -----------------------------------------------------------------------
+
+    def _polygon_rows(self, polygon):
+        entry = self._rows.get(id(polygon))
+        if entry is None or entry[0] is not polygon:
+            if len(self._rows) > 4096:
+                self._rows.clear()
+            entry = self._rows[id(polygon)] = (polygon, two_sided_rows(polygon))
+        return entry[1]
+
+    def structure(self, horizon: FootstepHorizon) -> _Structure:
+        """The matrices of this horizon's structure (built on first sight)."""
+        entry = self._structures.get(horizon.key)
+        if entry is None:
+            if len(self._structures) >= CACHE_SIZE:
+                self._structures.clear()
+            entry = self._structures[horizon.key] = self._build_structure(horizon)
+        return entry
+
+    def _build_structure(self, hz: FootstepHorizon) -> _Structure:
+        N, n_w, maps, w = self.horizon, self.n_w, self.maps, self.weights
+        variables = hz.variables
+        fixed = np.array([i for i, p in enumerate(hz.placements) if not p.variable], dtype=int)
+        F, Q = len(variables), len(fixed)
+        n_y, n_d = N + n_w + F, 2 + Q + F
+        k = N + n_w
+        var_col = {i: k + c for c, i in enumerate(variables)}
+        fixed_col = {int(i): 2 + c for c, i in enumerate(fixed)}
+
+        def anchor(step):  # Σ λ_i f_i as rows over y_a and d_a
+            ry, rd = np.zeros(n_y), np.zeros(n_d)
+            for i, lam in zip(step.placements, step.weights, strict=True):
+                if i in var_col:
+                    ry[var_col[i]] += lam
+                else:
+                    rd[fixed_col[i]] += lam
+            return ry, rd
+
+        def state_row(row):  # a row of axis_maps over [ξ, w, x0] split into (y_a, d_a)
+            ry, rd = np.zeros(n_y), np.zeros(n_d)
+            ry[:k], rd[:2] = row[:k], row[k:]
+            return ry, rd
+
+        A, E = [], []
+
+        def residual(weight, pair):
+            if weight > 0.0:
+                A.append(np.sqrt(weight) * pair[0])
+                E.append(np.sqrt(weight) * pair[1])
+
+        anchors = [anchor(s) for s in hz.steps]
+        for j in range(N):
+            py, pd = state_row(maps.cop[j])
+            residual(w.cop, (py - anchors[j][0], pd - anchors[j][1]))
+            cy, cd = state_row(maps.com[j + 1])
+            nxt = anchors[min(j + 1, N - 1)]
+            residual(w.com, (cy - nxt[0], cd - nxt[1]))
+            residual(w.com_velocity, state_row(maps.com_velocity[j + 1]))
+        for c, i in enumerate(variables):
+            ry, rd = np.zeros(n_y), np.zeros(n_d)
+            ry[k + c] = 1.0
+            stance = hz.placements[i].stance
+            if stance in var_col:
+                ry[var_col[stance]] -= 1.0
+            else:
+                rd[fixed_col[stance]] -= 1.0
+            rd[2 + Q + c] = -1.0
+            residual(self.stride_weight, (ry, rd))
+        A, E = np.array(A), np.array(E)
+        H = 2.0 * A.T @ A
+        H[N:k, N:k] += W_REGULARISATION * np.eye(n_w)
+        Rinv = np.linalg.inv(np.linalg.cholesky(H).T)
+        Gw = Rinv.T @ (2.0 * A.T @ E)
+
+        rows_C, rows_S, lo, hi, absolute = [], [], [], [], []
+
+        def add(normals, row_lo, row_hi, ly, ld):
+            lw = ly @ Rinv
+            rows_C.append(np.hstack([np.outer(normals[:, 0], lw), np.outer(normals[:, 1], lw)]))
+            rows_S.append(np.hstack([np.outer(normals[:, 0], ld), np.outer(normals[:, 1], ld)]))
+            lo.append(row_lo)
+            hi.append(row_hi)
+
+        count = 0
+        for j, step in enumerate(hz.steps):
+            normals, row_lo, row_hi = self._polygon_rows(step.polygon)
+            py, pd = state_row(maps.cop[j])
+            if step.relative:
+                py, pd = py - anchors[j][0], pd - anchors[j][1]
+            else:
+                absolute.append((slice(count, count + len(normals)), j))
+            add(normals, row_lo, row_hi, py, pd)
+            count += len(normals)
+        last = hz.steps[-1]
+        normals, row_lo, row_hi = self._polygon_rows(last.polygon)
+        ty, td = np.zeros(n_y), np.zeros(n_d)
+        ty[N - 1] = 1.0  # ξ^N
+        if last.relative:
+            ty, td = ty - anchors[-1][0], td - anchors[-1][1]
+        else:
+            absolute.append((slice(count, count + len(normals)), N))
+        add(normals, row_lo, row_hi, ty, td)
+        terminal = slice(count, count + len(normals))
+        count += len(normals)
+        if self.tube is not None:
+            for c in range(2):
+                ly = np.zeros(n_y)
+                ly[N + c] = 1.0
+                add(*self.tube, ly, np.zeros(n_d))
+        for c, i in enumerate(variables):
+            p = hz.placements[i]
+            ly, ld = np.zeros(n_y), np.zeros(n_d)
+            ly[k + c] = 1.0
+            if p.stance in var_col:
+                ly[var_col[p.stance]] -= 1.0
+            else:
+                ld[fixed_col[p.stance]] -= 1.0
+            add(*p.reach, ly, ld)
+        return _Structure(
+            n_y=n_y,
+            n_d=n_d,
+            A=A,
+            E=E,
+            Rinv=Rinv,
+            Gw=Gw,
+            C=np.vstack(rows_C),
+            S=np.vstack(rows_S),
+            lo=np.concatenate(lo),
+            hi=np.concatenate(hi),
+            absolute=absolute,
+            terminal=terminal,
+            fixed=fixed,
+        )
+
+    # ---- one period ----------------------------------------------------------------------
+
+    def data(self, data: FootstepInput, st: _Structure) -> np.ndarray:
+        """d per axis (2, n_d): [x^0, fixed soles, strides]."""
+        hz = data.horizon
+        x0 = data.reference_state if self.scheme == "ol" else data.state
+        parts = [x0]
+        if len(st.fixed):
+            parts.append(np.array([hz.placements[i].position for i in st.fixed]).T)
+        if hz.variables:
+            parts.append(np.array([hz.placements[i].stride for i in hz.variables]).T)
+        return np.hstack(parts)
+
+    def build(self, data: FootstepInput) -> tuple:
+        """The whitened QP (H = I, g, C, l, u) of this period, and its structure."""
+        st = self.structure(data.horizon)
+        d = self.data(data, st)
+        g = (st.Gw @ d.T).T.ravel()
+        lo, hi = st.lo.copy(), st.hi.copy()
+        for rows, j in st.absolute:  # a fixed double-support hull: bounds of this period
+            step = data.horizon.steps[min(j, self.horizon - 1)]
+            _, lo[rows], hi[rows] = self._polygon_rows(step.polygon)
+        shift = st.S @ d.ravel()
+        n = 2 * st.n_y
+        return (np.eye(n), g, st.C, lo - shift, hi - shift), st, d
+
+    def _backend(self, n: int, m: int):
+        backend = self._backends.get((n, m))
+        if backend is None:
+            backend = self._backends[(n, m)] = make_backend(self.solver, n, m)
+        return backend
+
+    def solve(self, data: FootstepInput) -> FootstepSolution:
+        problem, st, d = self.build(data)
+        _, g, C, lo, hi = problem
+        try:
+            result = self._backend(*C.shape[::-1]).solve(*problem)
+            relaxed = False
+        except QpInfeasible as exc:
+            if self.on_infeasible != "relax":
+                raise MpcInfeasible("footstep MPC infeasible", exc.status, exc.problem) from exc
+            result = self._backend_relaxed(st).solve(*self.relaxed_problem(problem, st))
+            relaxed = True
+        return self.solution(data, st, d, result, relaxed)
+
+    def relaxed_problem(self, problem: tuple, st: _Structure) -> tuple:
+        """The least-violation QP over [u, u_s], u_s = √ρ s on the terminal rows."""
+        _, g, C, lo, hi = problem
+        t, k = st.terminal, st.terminal.stop - st.terminal.start
+        m, n = C.shape
+        if st.relaxed_C is None:
+            R = np.zeros((m + 2 * k, n + k))
+            R[:m, :n] = C
+            R[t, n:] = -np.eye(k) / self.relax_scale
+            R[m : m + k, :n] = C[t]
+            R[m : m + k, n:] = np.eye(k) / self.relax_scale
+            R[m + k :, n:] = np.eye(k)
+            st.relaxed_C = R
+        lower, upper = lo.copy(), hi.copy()
+        lower[t] = -np.inf
+        lower = np.concatenate([lower, lo[t], np.zeros(k)])
+        upper = np.concatenate([upper, np.full(2 * k, np.inf)])
+        gr = np.concatenate([g, np.full(k, self.relax_scale)])
+        return np.eye(n + k), gr, st.relaxed_C, lower, upper
+
+    def _backend_relaxed(self, st: _Structure):
+        m, n = st.C.shape
+        k = st.terminal.stop - st.terminal.start
+        return self._backend(n + k, m + 2 * k)
+
+    def solution(self, data, st: _Structure, d, result, relaxed: bool) -> FootstepSolution:
+        N, k = self.horizon, self.horizon + self.n_w
+        n = 2 * st.n_y
+        y = (st.Rinv @ result.z[:n].reshape(2, st.n_y).T).T  # (2 axes, n_y)
+        x0 = d[:, :2]
+        out = y[:, :k] @ self._out_y.T + x0 @ self._out_x0.T  # (2, 3N + 2)
+        predicted = out[:, N:].reshape(2, 2, N + 1).transpose(2, 0, 1)
+        residual = y @ st.A.T + d @ st.E.T
+        violation = 0.0
+        if relaxed:
+            violation = float(np.max(result.z[n:], initial=0.0)) / self.relax_scale
+        return FootstepSolution(
+            cop_reference=out[:, :N].T,
+            initial_reference=predicted[0],
+            predicted=predicted,
+            relaxed=relaxed,
+            terminal_violation=violation,
+            solve_time_us=result.solve_time_us,
+            iterations=result.iterations,
+            footsteps=y[:, k:].T.copy(),
+            cost=float(np.sum(residual**2)),
+        )

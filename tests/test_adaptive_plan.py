@@ -1,0 +1,111 @@
+"""The adaptive plan: a landing moved or a touchdown moved during the swing re-plans the swing
+from its current state (no jump in position, velocity or acceleration) and keeps the landing
+creep; later landings keep their strides; steps inserted from standing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from humanoid_rmpc.plan.adaptive_plan import AdaptivePlan
+from humanoid_rmpc.plan.swing import LANDING_CLEARANCE, LANDING_CREEP, LANDING_SPEED
+from humanoid_rmpc.scenario.schema import parse_scenario
+
+FIELDS = ("position", "velocity", "acceleration")
+
+
+def _plan(scenario_data, name="walk_forward") -> AdaptivePlan:
+    s = parse_scenario(scenario_data(name))
+    return AdaptivePlan(s.plan, s.robot.foot_length, s.robot.foot_width, s.timing.mpc_period)
+
+
+def _targets(plan, side, times):
+    return [plan.contact_targets(t).foot(side) for t in times]
+
+
+def _assert_continuous(before, after, t, side, eps=1e-6):
+    """``after`` (a plan changed at t) starts where ``before`` was at t, with the same velocity
+    and acceleration, and moves smoothly on from there."""
+    a, b = before.contact_targets(t).foot(side), after.contact_targets(t).foot(side)
+    for f in FIELDS:
+        np.testing.assert_allclose(getattr(a, f), getattr(b, f), atol=1e-12, err_msg=f)
+    assert a.yaw == pytest.approx(b.yaw, abs=1e-12)
+    assert a.yaw_rate == pytest.approx(b.yaw_rate, abs=1e-12)
+    c = after.contact_targets(t + eps).foot(side)
+    assert np.abs(c.position - b.position).max() < 2 * eps * max(1.0, np.abs(b.velocity).max())
+    assert np.abs(c.velocity - b.velocity).max() < 2 * eps * max(1.0, np.abs(b.acceleration).max())
+
+
+@pytest.mark.parametrize("t", [1.05, 1.2, 1.4, 1.55])  # left swing of walk_forward: [1.0, 1.8)
+def test_moving_the_landing_in_flight_is_continuous_and_keeps_the_creep(scenario_data, t):
+    plan = _plan(scenario_data)
+    i = plan.phase_index(t)
+    assert plan.phases[i].support == "right"
+    new = np.array([0.22, 0.16])
+    moved = plan.moved(t, {i: new})
+    _assert_continuous(plan, moved, t, "left")
+    phase = moved.phases[i]
+    times = np.linspace(phase.start, phase.end - 1e-6, 161)
+    for a, b in zip(_targets(plan, "left", times), _targets(moved, "left", times), strict=True):
+        assert b.position[2] == pytest.approx(a.position[2], abs=1e-15)  # the height: unchanged
+        assert b.velocity[2] == pytest.approx(a.velocity[2], abs=1e-15)
+    end = moved.swings[i].retargets[-1].end
+    for target in _targets(moved, "left", [phase.start + end, phase.end - 1e-6]):
+        np.testing.assert_allclose(target.position[:2], new, atol=1e-12)
+        np.testing.assert_allclose(target.velocity[:2], 0.0, atol=1e-12)
+    stance = moved.contact_targets(phase.end + 0.05).left
+    assert stance.in_contact
+    np.testing.assert_allclose(stance.position[:2], new)
+
+
+def test_moving_twice_chains_from_the_current_state(scenario_data):
+    plan = _plan(scenario_data)
+    once = plan.moved(1.3, {1: np.array([0.2, 0.2])})
+    twice = once.moved(1.45, {1: np.array([0.1, 0.25])})
+    _assert_continuous(once, twice, 1.45, "left")
+    np.testing.assert_allclose(twice.landing(1), [0.1, 0.25])
+
+
+@pytest.mark.parametrize(("t", "end"), [(1.2, 1.5), (1.3, 1.6), (1.45, 1.75)])
+def test_a_sooner_touchdown_is_continuous_and_ends_with_the_same_creep(scenario_data, t, end):
+    plan = _plan(scenario_data)
+    i = plan.phase_index(t)
+    retimed = plan.retimed(t, i, end)
+    _assert_continuous(plan, retimed, t, "left")
+    phase = retimed.phases[i]
+    assert phase.end == pytest.approx(end)
+    assert retimed.phases[i + 1].start == pytest.approx(end)  # later phases move with it
+    assert retimed.phases[-1].start == pytest.approx(plan.phases[-1].start - (1.8 - end))
+    creep = np.linspace(end - LANDING_CREEP, end - 1e-6, 11)
+    for target, s in zip(_targets(retimed, "left", creep), creep - creep[0], strict=True):
+        assert target.position[2] == pytest.approx(LANDING_CLEARANCE - LANDING_SPEED * s)
+        assert target.velocity[2] == pytest.approx(-LANDING_SPEED)
+        np.testing.assert_allclose(target.position[:2], plan.landing(i), atol=1e-12)
+    heights = [f.position[2] for f in _targets(retimed, "left", np.linspace(t, end, 50))]
+    assert min(heights) > LANDING_CLEARANCE - LANDING_SPEED * LANDING_CREEP - 1e-12
+
+
+def test_later_landings_keep_their_strides(scenario_data):
+    plan = _plan(scenario_data)
+    moved = plan.moved(1.2, {1: plan.landing(1) + [0.05, 0.03]})
+    for i, phase in enumerate(plan.phases):
+        if phase.land is None:
+            continue
+        shift = moved.landing(i) - plan.landing(i)
+        np.testing.assert_allclose(shift, [0.05, 0.03], atol=1e-12)
+    assert moved.strides == plan.strides  # the planned strides, which the footstep QP keeps
+
+
+def test_steps_inserted_from_standing(scenario_data):
+    plan = _plan(scenario_data, "push_recovery_standing")
+    inserted = plan.with_steps(1.0, "right", single=0.6, double=0.1)
+    supports = [p.support for p in inserted.phases]
+    assert supports == ["both", "left", "both", "right", "both"]
+    durations = [p.end - p.start for p in inserted.phases[:4]]
+    np.testing.assert_allclose(durations, [1.1, 0.6, 0.1, 0.6])
+    assert inserted.phases[-1].end == np.inf and inserted.inserted == 2
+    # the recovery step starts where the foot stands; the closing one beside it, as they stood
+    np.testing.assert_allclose(inserted.landing(1), [0.0, -0.1])
+    np.testing.assert_allclose(inserted.landing(3) - inserted.landing(1), [0.0, 0.2])
+    with pytest.raises(ValueError, match="last phase"):
+        _plan(scenario_data).with_steps(0.5, "right", 0.6, 0.1)

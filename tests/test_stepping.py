@@ -1,0 +1,106 @@
+"""Footstep adaptation in the closed loop on the LIPM: nothing changes within W; beyond it, a
+push that fixed footsteps cannot survive is survived by moving (and retiming) steps, and a push
+while standing by two inserted steps, after which the robot stands again."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from humanoid_rmpc import api
+from humanoid_rmpc.app.controller import build_setup
+from humanoid_rmpc.app.runner import run
+from humanoid_rmpc.app.stepping_loop import MODES
+from humanoid_rmpc.plan.reach import Reach
+
+
+def _run(name, overrides=(), duration=None, **kw):
+    scenario = api.load(name, list(overrides), plant="lipm", duration=duration)
+    return run(build_setup(scenario), **kw)
+
+
+@pytest.mark.parametrize(
+    ("name", "duration"), [("walk_forward", 8.0), ("push_recovery_standing", 9.0)]
+)
+def test_within_w_the_adapted_run_is_the_fixed_run(name, duration):
+    """walk_forward's random pushes and push_recovery_standing's pulses stay in W: the fixed
+    RCL QP stays feasible every period, so the adapted run never moves a footstep and is the
+    fixed run, tick for tick (both stepped tick by tick, the same arithmetic)."""
+    fixed = _run(name, duration=duration, closed_form=False)
+    adapted = _run(name, ["plan.adapt.enabled=true"], duration=duration)
+    assert fixed.completed and adapted.completed
+    assert not adapted.adaptation.events and adapted.adaptation.inserted_steps == 0
+    assert not adapted.log["mpc_mode"].any()  # every period: the fixed-footstep QP
+    for key in ("com", "com_velocity", "cop", "reference", "cop_reference", "support_margin"):
+        np.testing.assert_array_equal(adapted.log[key], fixed.log[key], err_msg=key)
+    for a, b in zip(adapted.setup.plan.phases, fixed.setup.plan.phases, strict=True):
+        assert a.land == b.land and a.start == b.start and a.end == b.end
+
+
+def _reachable(result) -> bool:
+    adapt = result.setup.scenario.plan.adapt
+    reach = Reach(adapt.reach_forward, adapt.reach_width)
+    for phase in result.setup.plan.phases:
+        if phase.land is None:
+            continue
+        stance = phase.feet[phase.support]
+        swing = "left" if phase.support == "right" else "right"
+        if not reach.contains(stance.xy, stance.yaw, swing, [phase.land.x, phase.land.y]):
+            return False
+    return True
+
+
+SATURATED = ["plant.cop_saturation=true"]
+
+
+def test_a_push_fixed_footsteps_cannot_survive_is_survived_by_stepping():
+    """walk_push_stepping: 150 N for 0.2 s to the right while the right foot swings, on a LIPM
+    whose CoP saturates on the support polygon. With fixed footsteps the capture point leaves
+    the support for good; with adaptation the right foot lands farther out and the walk goes
+    on, every landing within reach of the sole it steps from."""
+    fixed = _run("walk_push_stepping", [*SATURATED, "plan.adapt.enabled=false"], duration=6.0)
+    assert fixed.diverged_time is not None and fixed.diverged_time < 2.6
+    adapted = _run("walk_push_stepping", SATURATED, duration=6.0)
+    assert adapted.completed and adapted.diverged_time is None, adapted.stop_reason
+    moved = {phase for _, _, footsteps in adapted.adaptation.events for phase in footsteps}
+    assert 3 in moved  # the right foot's step in flight during the push
+    planned, actual = adapted.adaptation.planned.phases[3].land, adapted.setup.plan.phases[3].land
+    assert actual.y < planned.y - 0.05  # farther right
+    assert _reachable(adapted)
+    assert adapted.log["support_margin"].min() >= -1e-9  # the applied CoP in the soles' polygon
+
+
+def test_retiming_lands_sooner_where_moving_the_landing_alone_fails():
+    """The same push 0.1 s earlier in the step: moving the landing point alone is not enough
+    (the capture point outruns the lateral reach before the planned touchdown); landing sooner
+    is."""
+    push = ["disturbance[0].start_s=2.0", "disturbance[0].end_s=2.2", *SATURATED]
+    late = _run("walk_push_stepping", [*push, "plan.adapt.retime=false"], duration=6.0)
+    assert late.diverged_time is not None
+    adapted = _run("walk_push_stepping", push, duration=6.0)
+    assert adapted.completed and adapted.diverged_time is None, adapted.stop_reason
+    modes = adapted.log["mpc_mode"].astype(int)
+    assert (modes == MODES.index("retimed")).any()
+    assert adapted.setup.plan.phases[3].end < adapted.adaptation.planned.phases[3].end - 0.1
+
+
+@pytest.mark.parametrize("angle", [0, 45, 90, 135, 180, 225, 270, 315])
+def test_standing_push_is_recovered_with_two_steps_and_the_robot_stands_again(angle):
+    """push_recovery_stepping: 200 N for 0.2 s (40 N·s), four times W's force, from standing:
+    fixed footsteps diverge (except sideways, where the ankles hold it in the double
+    support); with adaptation at most two steps are inserted, and at the end the robot stands
+    on both feet with its capture point inside them, at rest."""
+    a = np.radians(angle)
+    force = [round(float(200.0 * np.cos(a)), 6), round(float(200.0 * np.sin(a)), 6)]
+    push = [f"disturbance[0].force_n={force}", *SATURATED]
+    adapted = _run("push_recovery_stepping", push)
+    assert adapted.completed and adapted.diverged_time is None, adapted.stop_reason
+    assert adapted.adaptation.inserted_steps <= 2
+    last = adapted.setup.plan.phases[-1]
+    assert last.support == "both"
+    cp = adapted.log["capture_point"][-1]
+    assert last.polygon.signed_distance(cp) > 0.0
+    assert np.abs(adapted.log["com_velocity"][-1]).max() < 0.01  # [m/s]
+    assert _reachable(adapted)
+    fixed = _run("push_recovery_stepping", [*push, "plan.adapt.enabled=false"])
+    assert (fixed.diverged_time is None) == (angle in (90, 270))
