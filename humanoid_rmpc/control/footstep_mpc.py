@@ -72,6 +72,10 @@ class _Structure:
     absolute: list  # (row slice, step index) of rows whose bounds come from a fixed polygon
     terminal: slice
     fixed: np.ndarray  # placement index of each fixed sole
+    out_u: np.ndarray  # (n_y, 3N + 2) u_a → p^0…p^{N−1}, c^0…c^N, ċ^0…ċ^N of axis a
+    steps_u: np.ndarray  # (n_y, F) u_a → f_a
+    residual_u: np.ndarray  # (n_y, r) u_a → the cost residuals' y part
+    identity: np.ndarray  # (2 n_y, 2 n_y) H = I
     relaxed_C: np.ndarray | None = None
 
 
@@ -105,7 +109,7 @@ class FootstepMpc:
         self.tube = two_sided_rows(margins.tube_set) if rcl else None
         out = np.vstack([self.maps.cop, self.maps.com, self.maps.com_velocity])
         k = horizon + self.n_w
-        self._out_y, self._out_x0 = out[:, :k], out[:, k:]
+        self._out_y, self._out_x0 = out[:, :k].copy(), out[:, k:].copy()
         self._structures: dict[tuple, _Structure] = {}
         self._backends: dict[tuple[int, int], object] = {}
         self._rows: dict[int, tuple] = {}  # id(polygon) → (polygon, two-sided rows)
@@ -229,6 +233,10 @@ class FootstepMpc:
                 ld[fixed_col[p.stance]] -= 1.0
             add(*p.reach, ly, ld)
         return _Structure(
+            out_u=(self._out_y @ Rinv[:k]).T.copy(),
+            steps_u=Rinv[k:].T.copy(),
+            residual_u=(A @ Rinv).T.copy(),
+            identity=np.eye(2 * n_y),
             n_y=n_y,
             n_d=n_d,
             A=A,
@@ -267,8 +275,7 @@ class FootstepMpc:
             step = data.horizon.steps[min(j, self.horizon - 1)]
             _, lo[rows], hi[rows] = self._polygon_rows(step.polygon)
         shift = st.S @ d.ravel()
-        n = 2 * st.n_y
-        return (np.eye(n), g, st.C, lo - shift, hi - shift), st, d
+        return (st.identity, g, st.C, lo - shift, hi - shift), st, d
 
     def _backend(self, n: int, m: int):
         backend = self._backends.get((n, m))
@@ -315,13 +322,12 @@ class FootstepMpc:
         return self._backend(n + k, m + 2 * k)
 
     def solution(self, data, st: _Structure, d, result, relaxed: bool) -> FootstepSolution:
-        N, k = self.horizon, self.horizon + self.n_w
+        N = self.horizon
         n = 2 * st.n_y
-        y = (st.Rinv @ result.z[:n].reshape(2, st.n_y).T).T  # (2 axes, n_y)
-        x0 = d[:, :2]
-        out = y[:, :k] @ self._out_y.T + x0 @ self._out_x0.T  # (2, 3N + 2)
+        u = result.z[:n].reshape(2, st.n_y)
+        out = u @ st.out_u + d[:, :2] @ self._out_x0.T  # (2, 3N + 2)
         predicted = out[:, N:].reshape(2, 2, N + 1).transpose(2, 0, 1)
-        residual = y @ st.A.T + d @ st.E.T
+        residual = u @ st.residual_u + d @ st.E.T
         violation = 0.0
         if relaxed:
             violation = float(np.max(result.z[n:], initial=0.0)) / self.relax_scale
@@ -333,6 +339,6 @@ class FootstepMpc:
             terminal_violation=violation,
             solve_time_us=result.solve_time_us,
             iterations=result.iterations,
-            footsteps=y[:, k:].T.copy(),
-            cost=float(np.sum(residual**2)),
+            footsteps=(u @ st.steps_u).T,
+            cost=float(np.vdot(residual, residual)),
         )
