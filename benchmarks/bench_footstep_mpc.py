@@ -90,9 +90,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=4)
     args = parser.parse_args()
-    print("| run | periods | footsteps | solve median / p99 [µs] | MPC median / p99 [µs] | "
-          "horizon median [µs] | fixed QP solve / MPC median [µs] | first pass median / p99 "
-          "[µs] (structures) |")
+    print(
+        "| run | periods | footsteps | solve median / p99 [µs] | MPC median / p99 [µs] | "
+        "horizon median [µs] | fixed QP solve / MPC median [µs] | first pass median / p99 "
+        "[µs] (structures) |"
+    )
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for name, overrides in RUNS.items():
         setup, periods = recorded(name, overrides)

@@ -388,3 +388,44 @@ def test_every_geom_shape_reproduces_mujoco(short_run, tmp_path):
     record_run(replace(short_run, log=log), path, robot=types.SimpleNamespace(mj_model=m))
     rec = Recording(path)
     assert _check_geoms(rec, m, qpos, log["time"]) == 6
+
+
+def test_adaptation_records_planned_and_adapted_footsteps_and_the_retargeted_swing(tmp_path):
+    """walk_push_stepping on the LIPM: the planned landings beside the ones stepped on, each
+    landing point the footstep QP chose at the period it chose it, and the sole targets of
+    every tick — moving at most a swing's speed per tick, ending on the adapted landing."""
+    from humanoid_rmpc import api
+
+    scenario = api.load(
+        "walk_push_stepping", ["plant.cop_saturation=true"], plant="lipm", duration=4.0
+    )
+    result = run(build_setup(scenario))
+    assert result.adaptation.events
+    path = tmp_path / "adapted.rrd"
+    record_run(result, path)
+    rec = Recording(path)
+    planned = rec.static("/world/footsteps_planned", "LineStrips3D:strips")
+    landings = [p for p in result.adaptation.planned.phases if p.land is not None]
+    assert len(planned) == len(landings)
+    np.testing.assert_allclose(
+        np.array(planned[1])[:4, :2].mean(axis=0),
+        [landings[1].land.x, landings[1].land.y],
+        atol=F32,
+    )
+    t, points = rec.temporal("/world/landings", "Points3D:positions")
+    events = [(t_, xy) for t_, _, steps in result.adaptation.events for xy in steps.values()]
+    np.testing.assert_array_equal(np.unique(t), ns(sorted({e[0] for e in events})))
+    recorded = np.array([p for batch in points for p in batch])[:, :2]
+    np.testing.assert_allclose(
+        np.sort(recorded, axis=0), np.sort([e[1] for e in events], axis=0), atol=F32
+    )
+    t, targets = rec.temporal("/world/sole_targets/right", "Points3D:positions")
+    xyz = np.array([p[0] for p in targets])
+    assert len(t) == len(result.log["time"])
+    # no jump: a target moved by d in one tick shows as a second difference of d, while the
+    # retargeted motion's is a τ² (the landing moved at 2.3 s, 0.2 s before touchdown, with
+    # 0.1 s of horizontal motion left: a peak |a| of 91 m/s², 2.3 mm)
+    assert np.abs(np.diff(xyz, n=2, axis=0)).max() < 5e-3
+    phase = result.setup.plan.phases[3]  # the right swing moved by the push
+    after = np.searchsorted(t, ns(phase.end + 0.05))
+    np.testing.assert_allclose(xyz[after, :2], [phase.land.x, phase.land.y], atol=F32)

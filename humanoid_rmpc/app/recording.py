@@ -10,7 +10,10 @@ Entity tree (metres, world frame x forward, y left, z up):
 
     run                          text: scenario, scheme, plant, outcome, scales
     world                        view coordinates
-    world/footsteps              every planned sole rectangle (static)
+    world/footsteps              every sole rectangle of the plan as run (static)
+    world/footsteps_planned      with footstep adaptation: the scenario's planned landings (static)
+    world/landings               ... each landing point the footstep QP chose, when it chose it
+    world/sole_targets/{left,right}  ... both sole targets every tick (retargeted swings)
     world/support                𝒫 of the current plan phase, on the ground (at phase changes)
     world/tightened              𝒫 ⊖ 𝒩 ⊖ KZ (19) of the current phase
     world/com                    CoM at z = com_height (every tick)
@@ -40,19 +43,17 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from humanoid_rmpc.app.plot import axis_bounds
+from humanoid_rmpc.app.recording_robot import ROBOT_RATE, log_robot
 from humanoid_rmpc.app.runner import RunResult
 from humanoid_rmpc.plan.footsteps import OTHER, FootPose, sole_polygon
 from humanoid_rmpc.theory.sets import Polytope
 
 if TYPE_CHECKING:
-    import mujoco
-
     from humanoid_rmpc.robot.model import RobotModel
 
 TIMELINE = "sim_time"
 APPLICATION_ID = "humanoid_rmpc"
 PUSH_SCALE = 0.01  # [m/N] push arrow length per newton
-ROBOT_RATE = 50.0  # [Hz] robot poses are recorded at this rate; everything else every tick τ
 AXES = {"y": 1, "x": 0}  # entity name -> world axis; lateral first, as in the paper's figures
 
 COLORS = {
@@ -66,6 +67,7 @@ COLORS = {
     "tightened": (0, 170, 0),
     "com": (186, 85, 211),
     "push": (220, 20, 60),
+    "planned": (150, 150, 150),
     "left": (90, 140, 255),
     "right": (255, 110, 110),
 }
@@ -298,105 +300,49 @@ def log_series(rec: rr.RecordingStream, result: RunResult) -> None:
         _send_scalars(rec, f"plots/push/{key}", t, values, f"push f_{key} [N]", color)
 
 
-def _geom_archetype(m: mujoco.MjModel, g: int):
-    """The rerun archetype of MuJoCo geom g in its body's frame, or None (plane, height field)."""
-    import mujoco
-
-    from humanoid_rmpc.robot.model import rotation_from_wxyz
-
-    kind = int(m.geom_type[g])
-    size, pos = np.array(m.geom_size[g]), np.array(m.geom_pos[g])
-    quat = np.array(m.geom_quat[g])[[1, 2, 3, 0]]  # MuJoCo (w, x, y, z) -> rerun (x, y, z, w)
-    color = np.round(255 * np.array(m.geom_rgba[g])).astype(np.uint8)
-    solid = rr.components.FillMode.Solid
-    G = mujoco.mjtGeom
-    if kind == int(G.mjGEOM_BOX):
-        return rr.Boxes3D(
-            half_sizes=[size], centers=[pos], quaternions=[quat], colors=[color], fill_mode=solid
-        )
-    if kind in (int(G.mjGEOM_SPHERE), int(G.mjGEOM_ELLIPSOID)):
-        half = np.full(3, size[0]) if kind == int(G.mjGEOM_SPHERE) else size
-        return rr.Ellipsoids3D(
-            half_sizes=[half], centers=[pos], quaternions=[quat], colors=[color], fill_mode=solid
-        )
-    if kind == int(G.mjGEOM_CYLINDER):
-        return rr.Cylinders3D(
-            lengths=[2 * size[1]],
-            radii=[size[0]],
-            centers=[pos],
-            quaternions=[quat],
-            colors=[color],
-            fill_mode=solid,
-        )
-    if kind == int(G.mjGEOM_CAPSULE):  # rerun's capsule runs from its origin along +z
-        start = pos - rotation_from_wxyz(m.geom_quat[g])[:, 2] * size[1]
-        return rr.Capsules3D(
-            lengths=[2 * size[1]],
-            radii=[size[0]],
-            translations=[start],
-            quaternions=[quat],
-            colors=[color],
-            fill_mode=solid,
-        )
-    if kind == int(G.mjGEOM_MESH):
-        mesh = int(m.geom_dataid[g])
-        v0, nv = int(m.mesh_vertadr[mesh]), int(m.mesh_vertnum[mesh])
-        f0, nf = int(m.mesh_faceadr[mesh]), int(m.mesh_facenum[mesh])
-        vertices = m.mesh_vert[v0 : v0 + nv] @ rotation_from_wxyz(m.geom_quat[g]).T + pos
-        return rr.Mesh3D(
-            vertex_positions=vertices,
-            triangle_indices=m.mesh_face[f0 : f0 + nf],
-            albedo_factor=color,
-        )
-    return None
-
-
-def log_robot(
-    rec: rr.RecordingStream,
-    mj_model: mujoco.MjModel,
-    times: np.ndarray,
-    qpos: np.ndarray,
-    rate: float = ROBOT_RATE,
-) -> None:
-    """The robot's geoms (static, per body) and each body's world pose from MuJoCo's forward
-    kinematics of the logged configurations ``qpos`` (n, nq) at ``times`` [s], subsampled to
-    ``rate`` [Hz]."""
-    import mujoco
-
-    m = mj_model
-    qpos = np.asarray(qpos, dtype=float)
-    if qpos.ndim != 2 or qpos.shape != (len(times), m.nq):
-        raise ValueError(f"qpos must be ({len(times)}, {m.nq}) to match the log, got {qpos.shape}")
-    if len(times) == 0:
+def log_adaptation(rec: rr.RecordingStream, result: RunResult) -> None:
+    """Footstep adaptation: the scenario's planned soles beside the ones stepped on (static),
+    each landing point the footstep QP chose at the period it chose it, and both sole targets
+    every tick (a swing retargeted in flight bends towards its new landing point)."""
+    adaptation, log = result.adaptation, result.log
+    if adaptation is None or len(log["time"]) == 0:
         return
-    dt = float(times[1] - times[0]) if len(times) > 1 else 1.0  # [s]
-    frames = np.arange(0, len(times), max(1, round(1.0 / (rate * dt))))
-    paths = {}
-    for g in range(m.ngeom):
-        body = int(m.geom_bodyid[g])
-        archetype = _geom_archetype(m, g) if body > 0 else None
-        if archetype is None:
-            continue
-        if body not in paths:
-            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body) or f"body_{body}"
-            paths[body] = f"world/robot/{rr.escape_entity_path_part(name)}"
-        geom = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom_{g}"
-        rec.log(f"{paths[body]}/{rr.escape_entity_path_part(geom)}", archetype, static=True)
-    d = mujoco.MjData(m)
-    positions = np.empty((len(frames), m.nbody, 3))
-    quaternions = np.empty((len(frames), m.nbody, 4))
-    for i, k in enumerate(frames):
-        d.qpos[:] = qpos[k]
-        mujoco.mj_kinematics(m, d)
-        positions[i] = d.xpos
-        quaternions[i] = d.xquat
-    quaternions = quaternions[:, :, [1, 2, 3, 0]]  # (w, x, y, z) -> (x, y, z, w)
-    index = _durations(times[frames])
-    for body, path in paths.items():
-        columns = rr.Transform3D.columns(
-            translation=positions[:, body], quaternion=quaternions[:, body]
+    planned = adaptation.planned
+    rings = [
+        _ring(sole_polygon(phase.land, planned.foot_length, planned.foot_width))
+        for phase in planned.phases
+        if phase.land is not None
+    ]
+    if rings:
+        rec.log(
+            "world/footsteps_planned",
+            rr.LineStrips3D(rings, colors=COLORS["planned"], radii=rr.Radius.ui_points(0.5)),
+            static=True,
+            strict=True,
         )
-        rec.send_columns(path, indexes=[index], columns=columns, strict=True)
+    plan = result.setup.plan
+    times, points, colors = [], [], []
+    for t, _, footsteps in adaptation.events:
+        for phase, landing in footsteps.items():
+            side = OTHER[plan.phases[phase].support]
+            times.append(t)
+            points.append([*landing, 0.002])
+            colors.append(COLORS[side])
+    if times:
+        columns = rr.Points3D.columns(positions=points, colors=colors, radii=[0.01] * len(times))
+        rec.send_columns(
+            "world/landings", indexes=[_durations(np.array(times))], columns=columns, strict=True
+        )
+    t = log["time"]
+    for side in ("left", "right"):
+        targets = np.array([plan.contact_targets(ti).foot(side).position for ti in t])
+        rec.log(
+            f"world/sole_targets/{side}",
+            rr.Points3D.from_fields(colors=COLORS[side], radii=0.006),
+            static=True,
+            strict=True,
+        )
+        _send_points(rec, f"world/sole_targets/{side}", t, targets)
 
 
 def log_summary(rec: rr.RecordingStream, result: RunResult) -> None:
@@ -461,6 +407,7 @@ def record_run(result: RunResult, path: Path, robot: RobotModel | None = None) -
             log_summary(rec, result)
             log_plan(rec, result)
             log_ground(rec, result)
+            log_adaptation(rec, result)
             log_series(rec, result)
             qpos = result.log.get("qpos")
             if qpos is not None:

@@ -1,0 +1,65 @@
+"""Footstep adaptation on the full body: nothing changes within W, and a recovery step the
+whole-body QP follows (the swing retargeted and retimed in flight, the sole landing where the
+adapted plan put it)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from humanoid_rmpc import api
+from humanoid_rmpc.app.summary import COP_TOLERANCE
+from humanoid_rmpc.robot.model import load_robot
+
+
+def test_within_w_the_adapted_full_body_run_is_the_fixed_run():
+    """walk_forward's first 3 s (the first step, random pushes in W): the fixed RCL QP is
+    feasible every period, so the adapted run is the fixed one, tick for tick."""
+    fixed = api.simulate(api.load("walk_forward", duration=3.0))
+    adapted = api.simulate(api.load("walk_forward", ["plan.adapt.enabled=true"], duration=3.0))
+    assert fixed.exit_code == adapted.exit_code == 0
+    assert not adapted.log["mpc_mode"].any() and not adapted.result.adaptation.events
+    for key in ("com", "com_velocity", "cop", "reference", "qpos"):
+        np.testing.assert_array_equal(adapted.log[key], fixed.log[key], err_msg=key)
+
+
+def _soles(log) -> dict[str, np.ndarray]:
+    """Measured sole centres (ticks, 3) [m] from the logged MuJoCo configurations."""
+    robot = load_robot()
+    data = mujoco.MjData(robot.mj_model)
+    out = {side: [] for side in ("left", "right")}
+    for q in log["qpos"]:
+        data.qpos[:] = q
+        mujoco.mj_kinematics(robot.mj_model, data)
+        for side in out:
+            out[side].append(data.site_xpos[robot.sole_site_ids[side]].copy())
+    return {side: np.array(v) for side, v in out.items()}
+
+
+@pytest.mark.slow
+def test_full_body_recovery_step_beyond_w():
+    """walk_push_stepping: 150 N for 0.2 s (30 N·s) to the right while the right foot swings.
+    With fixed footsteps the robot falls; with adaptation the right foot's touchdown comes
+    sooner and farther out, the whole-body QP follows the re-planned swing, the sole lands
+    where the adapted plan says, and the walk goes on with the measured CoP in the support
+    polygon at every tick."""
+    fixed = api.simulate(api.load("walk_push_stepping", ["plan.adapt.enabled=false"], duration=6.0))
+    assert fixed.summary["fell"]
+    run = api.simulate(api.load("walk_push_stepping", duration=6.0))
+    assert run.exit_code == 0, run.summary["stop_reason"]
+    assert run.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
+    adaptation = run.summary["adaptation"]
+    assert adaptation["steps_decided"] >= 1 and adaptation["max_landing_shift_m"] > 0.05
+    plan = run.result.setup.plan
+    phase = plan.phases[3]  # the right swing in flight during the push
+    planned = run.result.adaptation.planned.phases[3]
+    assert phase.land.y < planned.land.y - 0.05
+    soles = _soles(run.log)
+    t = run.log["time"]
+    landed = np.searchsorted(t, phase.end + 0.05)
+    np.testing.assert_allclose(soles["right"][landed, :2], [phase.land.x, phase.land.y], atol=5e-3)
+    swing = (t >= phase.start) & (t < phase.end)
+    targets = np.array([plan.contact_targets(ti).right.position for ti in t[swing]])
+    error = np.linalg.norm(soles["right"][swing] - targets, axis=1)
+    assert error.max() < 0.02  # [m] the sole follows its retargeted path
