@@ -25,6 +25,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_mpc.py
 	$(BIN)/python benchmarks/bench_mpc_horizon.py
+	$(BIN)/python benchmarks/bench_footstep_mpc.py
 	$(BIN)/python benchmarks/bench_wbc.py
 	$(BIN)/python benchmarks/bench_loop.py
 

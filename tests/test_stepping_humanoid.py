@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-import pytest
 
 from humanoid_rmpc import api
 from humanoid_rmpc.app.summary import COP_TOLERANCE
@@ -37,7 +36,6 @@ def _soles(log) -> dict[str, np.ndarray]:
     return {side: np.array(v) for side, v in out.items()}
 
 
-@pytest.mark.slow
 def test_full_body_recovery_step_beyond_w():
     """walk_push_stepping: 150 N for 0.2 s (30 N·s) to the right while the right foot swings.
     With fixed footsteps the robot falls; with adaptation the right foot's touchdown comes

@@ -115,13 +115,16 @@ SECTION = Section(
     "plan.adapt",
     AdaptParams,
     "Footstep adaptation (off by default). Every MPC period the fixed-footstep QP is solved "
-    "first; only when it is infeasible (or the capture point has left the support polygon) "
-    "does the footstep QP move the landing points of the steps in the horizon that are not "
-    "frozen, each within reach of the sole it steps from, and later planned landings move "
-    "with the last one (strides kept). Standing (the plan's last phase, double support), the "
-    "planner then inserts a recovery step and a closing step and returns to standing. Within "
-    "W the fixed-footstep RCL QP stays feasible, so the plan is kept exactly. With adaptation "
-    "the desired CoP follows the feet: no `[[plan.desired]]` overrides.",
+    "first, and used when feasible: within W the RCL QP stays feasible, so the plan is kept "
+    "exactly. When it is infeasible the footstep QP moves the landing points of the horizon "
+    "that are not frozen, each within reach of the sole it steps from (later planned landings "
+    "move with the last one: strides kept); if that alone leaves it infeasible, the swing in "
+    "flight may also touch down sooner (retime). Standing (the plan's last phase, double "
+    "support), when the QP is infeasible or the capture point has left the support polygon, "
+    "a recovery step and a closing step are inserted (either foot, single supports from "
+    "step_single_support_s down to retime_lead_s) and the robot stands again. The desired CoP "
+    "follows the feet: no `[[plan.desired]]` overrides; every planned step and the final "
+    "stance must be within reach.",
 )
 
 

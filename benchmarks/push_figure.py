@@ -1,0 +1,104 @@
+"""The README's push-recovery figure and table from push campaigns (benchmarks/push_campaign.py).
+
+Usage: python benchmarks/push_figure.py CAMPAIGN.jsonl [...] [--png docs/push_recovery.png]
+
+Figure: one panel per push direction, survival (share of the runs of that direction and
+impulse that exit 0) against the push impulse [N·s], fixed (dashed) and adapted (solid)
+footsteps, one colour per scenario and plant. Table (markdown, stdout): per campaign, impulse
+and mode, the runs survived out of those run, per direction.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections import defaultdict
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+DIRECTIONS = (0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0)
+NAMES = {0.0: "forward", 90.0: "left", 180.0: "backward", 270.0: "right"}
+
+
+def load(paths: list[Path]) -> dict:
+    """(scenario, plant) → (mode, impulse, direction) → [survived, runs]."""
+    out: dict = defaultdict(lambda: defaultdict(lambda: [0, 0]))
+    for path in paths:
+        for line in path.read_text().splitlines():
+            r = json.loads(line)
+            cell = out[(r["scenario"], r["plant"])][(r["mode"], r["impulse_ns"], r["direction_deg"])]
+            cell[0] += bool(r["survived"])
+            cell[1] += 1
+    return out
+
+
+def figure(data: dict, path: Path) -> None:
+    fig, axes = plt.subplots(2, 4, figsize=(13, 5.6), sharex=True, sharey=True)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for c, ((scenario, plant), cells) in enumerate(sorted(data.items())):
+        for ax, direction in zip(axes.flat, DIRECTIONS, strict=True):
+            for mode, style in (("fixed", "--"), ("adapted", "-")):
+                points = sorted(
+                    (impulse, s / n)
+                    for (m, impulse, d), (s, n) in cells.items()
+                    if m == mode and d == direction
+                )
+                if not points:
+                    continue
+                x, y = zip(*points, strict=True)
+                label = f"{scenario} ({plant}), {mode}" if direction == 0.0 else None
+                ax.plot(x, y, style, marker="o", ms=3, color=colours[c % len(colours)], label=label)
+    for ax, direction in zip(axes.flat, DIRECTIONS, strict=True):
+        name = NAMES.get(direction, "")
+        ax.set_title(f"{direction:g}° {name}".strip(), fontsize=9)
+        ax.set_ylim(-0.05, 1.05)
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("push impulse [N·s] (0.2 s pushes)")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("survived [share of runs]")
+    fig.legend(loc="lower center", ncol=2, fontsize=8, frameon=False)
+    fig.suptitle("Push recovery: fixed (dashed) vs adapted (solid) footsteps, RCL-MPC", fontsize=11)
+    fig.tight_layout(rect=(0, 0.12, 1, 0.96))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+
+
+def table(data: dict) -> str:
+    head = " | ".join(f"{d:g}°" for d in DIRECTIONS)
+    lines = [f"| campaign | impulse [N·s] | footsteps | {head} | all |"]
+    lines.append("| --- | --- | --- | " + " | ".join("---" for _ in DIRECTIONS) + " | --- |")
+    for (scenario, plant), cells in sorted(data.items()):
+        impulses = sorted({k[1] for k in cells})
+        for impulse in impulses:
+            for mode in ("fixed", "adapted"):
+                row, total = [], [0, 0]
+                for d in DIRECTIONS:
+                    s, n = cells.get((mode, impulse, d), (0, 0))
+                    row.append(f"{s}/{n}" if n else "—")
+                    total[0] += s
+                    total[1] += n
+                if total[1]:
+                    lines.append(
+                        f"| {scenario} ({plant}) | {impulse:g} | {mode} | {' | '.join(row)} "
+                        f"| {total[0]}/{total[1]} |"
+                    )
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("campaigns", nargs="+", type=Path)
+    parser.add_argument("--png", type=Path, default=Path("docs/push_recovery.png"))
+    args = parser.parse_args()
+    data = load(args.campaigns)
+    figure(data, args.png)
+    print(table(data))
+
+
+if __name__ == "__main__":
+    main()
