@@ -10,8 +10,11 @@ The scenario's first ``[[disturbance]]`` is the push: its start, end and force a
 (force_n = F (cos θ, sin θ), θ = 0, π/4, …), the run lasts until ``--after`` seconds after the
 push ends. Push starts are drawn uniformly on the τ grid in ``--window`` (the same starts for
 every direction and mode: seed ``--seed``); standing scenarios take ``--phases 1 --window 1 1``.
-A run survives when it exits 0: completed, no fall, no divergence, the CoP inside the support
-polygon at every tick (the full body's measured CoP within its contact tolerance).
+Each row keeps both outcomes: "up" (no fall, and on the LIPM no divergence: the issue's
+criterion for walking) and "survived" (exit code 0: completed, no fall, no divergence, the CoP
+inside the planned support polygon at every tick, the full body's measured CoP within its contact
+tolerance; a sole touching down before its planned touchdown puts the CoP outside the planned
+single support while it is inside the soles on the ground).
 """
 
 from __future__ import annotations
@@ -75,6 +78,7 @@ def one_run(
         "direction_deg": round(float(np.degrees(angle)), 3),
         "start_s": start,
         "survived": run.exit_code == 0,
+        "up": not (summary["fell"] or summary["diverged"]),
         "stop_reason": summary["stop_reason"],
         "fell": summary["fell"],
         "diverged": summary["diverged"],

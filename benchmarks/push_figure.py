@@ -2,10 +2,11 @@
 
 Usage: python benchmarks/push_figure.py CAMPAIGN.jsonl [...] [--png docs/push_recovery.png]
 
-Figure: one panel per push direction, survival (share of the runs of that direction and
-impulse that exit 0) against the push impulse [N·s], fixed (dashed) and adapted (solid)
-footsteps, one colour per scenario and plant. Table (markdown, stdout): per campaign, impulse
-and mode, the runs survived out of those run, per direction.
+Figure: one panel per push direction, the share of runs of that direction and impulse still up
+at the end (no fall, no divergence; ``--metric survived``: exit code 0, the CoP also inside
+the planned support polygon at every tick) against the push impulse [N·s], fixed (dashed) and
+adapted (solid) footsteps, one colour per scenario and plant. Table (markdown, stdout): per
+campaign, impulse and mode, the runs up (and exiting 0) out of those run, per direction.
 """
 
 from __future__ import annotations
@@ -24,19 +25,22 @@ DIRECTIONS = (0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0)
 NAMES = {0.0: "forward", 90.0: "left", 180.0: "backward", 270.0: "right"}
 
 
-def load(paths: list[Path]) -> dict:
-    """(scenario, plant) → (mode, impulse, direction) → [survived, runs]."""
-    out: dict = defaultdict(lambda: defaultdict(lambda: [0, 0]))
+def load(paths: list[Path], metric: str) -> dict:
+    """(scenario, plant) → (mode, impulse, direction) → [metric, exit 0, runs]."""
+    out: dict = defaultdict(lambda: defaultdict(lambda: [0, 0, 0]))
     for path in paths:
         for line in path.read_text().splitlines():
             r = json.loads(line)
-            cell = out[(r["scenario"], r["plant"])][(r["mode"], r["impulse_ns"], r["direction_deg"])]
-            cell[0] += bool(r["survived"])
-            cell[1] += 1
+            cell = out[(r["scenario"], r["plant"])][
+                (r["mode"], r["impulse_ns"], r["direction_deg"])
+            ]
+            cell[0] += bool(r[metric])
+            cell[1] += bool(r["survived"])
+            cell[2] += 1
     return out
 
 
-def figure(data: dict, path: Path) -> None:
+def figure(data: dict, path: Path, metric: str) -> None:
     fig, axes = plt.subplots(2, 4, figsize=(13, 5.6), sharex=True, sharey=True)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for c, ((scenario, plant), cells) in enumerate(sorted(data.items())):
@@ -44,7 +48,7 @@ def figure(data: dict, path: Path) -> None:
             for mode, style in (("fixed", "--"), ("adapted", "-")):
                 points = sorted(
                     (impulse, s / n)
-                    for (m, impulse, d), (s, n) in cells.items()
+                    for (m, impulse, d), (s, _, n) in cells.items()
                     if m == mode and d == direction
                 )
                 if not points:
@@ -60,7 +64,7 @@ def figure(data: dict, path: Path) -> None:
     for ax in axes[1]:
         ax.set_xlabel("push impulse [N·s] (0.2 s pushes)")
     for ax in axes[:, 0]:
-        ax.set_ylabel("survived [share of runs]")
+        ax.set_ylabel(("up at the end" if metric == "up" else "exit 0") + " [share of runs]")
     fig.legend(loc="lower center", ncol=2, fontsize=8, frameon=False)
     fig.suptitle("Push recovery: fixed (dashed) vs adapted (solid) footsteps, RCL-MPC", fontsize=11)
     fig.tight_layout(rect=(0, 0.12, 1, 0.96))
@@ -70,22 +74,21 @@ def figure(data: dict, path: Path) -> None:
 
 def table(data: dict) -> str:
     head = " | ".join(f"{d:g}°" for d in DIRECTIONS)
-    lines = [f"| campaign | impulse [N·s] | footsteps | {head} | all |"]
-    lines.append("| --- | --- | --- | " + " | ".join("---" for _ in DIRECTIONS) + " | --- |")
+    lines = [f"| campaign | impulse [N·s] | footsteps | {head} | all up | all exit 0 |"]
+    lines.append("| --- | --- | --- | " + " | ".join("---" for _ in DIRECTIONS) + " | --- | --- |")
     for (scenario, plant), cells in sorted(data.items()):
         impulses = sorted({k[1] for k in cells})
         for impulse in impulses:
             for mode in ("fixed", "adapted"):
-                row, total = [], [0, 0]
+                row, total = [], [0, 0, 0]
                 for d in DIRECTIONS:
-                    s, n = cells.get((mode, impulse, d), (0, 0))
+                    s, ok, n = cells.get((mode, impulse, d), (0, 0, 0))
                     row.append(f"{s}/{n}" if n else "—")
-                    total[0] += s
-                    total[1] += n
-                if total[1]:
+                    total = [total[0] + s, total[1] + ok, total[2] + n]
+                if total[2]:
                     lines.append(
                         f"| {scenario} ({plant}) | {impulse:g} | {mode} | {' | '.join(row)} "
-                        f"| {total[0]}/{total[1]} |"
+                        f"| {total[0]}/{total[2]} | {total[1]}/{total[2]} |"
                     )
     return "\n".join(lines)
 
@@ -94,9 +97,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("campaigns", nargs="+", type=Path)
     parser.add_argument("--png", type=Path, default=Path("docs/push_recovery.png"))
+    parser.add_argument("--metric", choices=("up", "survived"), default="up")
     args = parser.parse_args()
-    data = load(args.campaigns)
-    figure(data, args.png)
+    data = load(args.campaigns, args.metric)
+    figure(data, args.png, args.metric)
     print(table(data))
 
 

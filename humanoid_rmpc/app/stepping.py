@@ -14,7 +14,9 @@
    violation), then a closing step to beside it — and the robot stands again.
 
 If even the footstep QP is infeasible, its least-violation relaxation is used (counted as
-relaxed); with no footstep left to move (all frozen), the fixed QP's relaxation is.
+relaxed) when it violates the terminal constraint (29) less than the fixed QP's relaxation
+does, and the fixed QP's relaxation otherwise (feet kept); with no footstep left to move (all
+frozen), the fixed QP's relaxation is used.
 """
 
 from __future__ import annotations
@@ -133,7 +135,7 @@ class FootstepAdapter:
         if solution is not None and not (standing and self._cp_outside(t, state)):
             return Decision(solution, "fixed", {})
         if standing:
-            return self._insert(t, state, reference, solution)
+            return self._insert(t, state, reference, solution, data)
         best = None
         for rank, plan in self._timings(t):
             hz = self.builder.build(plan, t)
@@ -146,6 +148,10 @@ class FootstepAdapter:
         if best is None:  # nothing left to move: the fixed QP, relaxed
             return self._fixed_relaxed(mpc, data)
         _, plan, hz, step = best
+        if step.relaxed:  # moving feet must make the terminal constraint less violated
+            kept = self._fixed_relaxed(mpc, data)
+            if kept.solution.terminal_violation <= step.terminal_violation:
+                return kept
         mode = "adapted" if plan is self.plan else "retimed"
         self.plan, self.changed = plan, True
         footsteps = dict(zip(hz.landing_phases(), step.footsteps, strict=True))
@@ -184,7 +190,7 @@ class FootstepAdapter:
         capture_point = state[:, 0] + state[:, 1] / self.setup.omega
         return bool(self.plan.support_polygon(t).signed_distance(capture_point) < 0.0)
 
-    def _insert(self, t: float, state, reference, fixed_solution) -> Decision:
+    def _insert(self, t: float, state, reference, fixed_solution, data) -> Decision:
         """Steps inserted from standing: either foot, each step's single support the planned
         one (rank 0) or shorter down to ``retime_lead`` (rank 1), on the grid of T."""
         a, T = self.adapt, self.period
@@ -205,6 +211,10 @@ class FootstepAdapter:
         _, plan, hz, step = best
         if step.relaxed and fixed_solution is not None:  # stepping would not do better
             return Decision(fixed_solution, "fixed", {})
+        if step.relaxed:  # both infeasible: step only if that violates (29) less
+            kept = self._fixed_relaxed(self._fixed_mpc(), data)
+            if kept.solution.terminal_violation <= step.terminal_violation:
+                return kept
         self.plan, self.changed = plan, True
         footsteps = dict(zip(hz.landing_phases(), step.footsteps, strict=True))
         self._move(t, footsteps)
