@@ -32,9 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from humanoid_rmpc.control.footstep_structure import RowCache, Structure, build_structure
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcSolution, MpcWeights
 from humanoid_rmpc.control.mpc_constraints import two_sided_rows
-from humanoid_rmpc.control.mpc_prediction import W_REGULARISATION, axis_maps
+from humanoid_rmpc.control.mpc_prediction import axis_maps
 from humanoid_rmpc.control.qp import QpInfeasible, make_backend
 from humanoid_rmpc.plan.footstep_horizon import FootstepHorizon
 from humanoid_rmpc.theory.margins import RobustMargins
@@ -53,30 +54,6 @@ class FootstepInput:
 class FootstepSolution(MpcSolution):
     footsteps: np.ndarray = None  # (F, 2) [m] the footstep variables, in time order
     cost: float = 0.0  # value of the objective (without the relaxation's penalty)
-
-
-@dataclass
-class _Structure:
-    """The matrices of one horizon structure (see the module docstring)."""
-
-    n_y: int
-    n_d: int
-    A: np.ndarray  # (r, n_y) weighted cost residuals over y_a
-    E: np.ndarray  # (r, n_d) ... over d_a
-    Rinv: np.ndarray  # (n_y, n_y) R_a⁻¹
-    Gw: np.ndarray  # (n_y, n_d) whitened gradient map R_a⁻ᵀ 2AᵀE
-    C: np.ndarray  # (m, 2 n_y) whitened rows
-    S: np.ndarray  # (m, 2 n_d) row shifts: bounds − S [d_x, d_y]
-    lo: np.ndarray  # (m,)
-    hi: np.ndarray  # (m,)
-    absolute: list  # (row slice, step index) of rows whose bounds come from a fixed polygon
-    terminal: slice
-    fixed: np.ndarray  # placement index of each fixed sole
-    out_u: np.ndarray  # (n_y, 3N + 2) u_a → p^0…p^{N−1}, c^0…c^N, ċ^0…ċ^N of axis a
-    steps_u: np.ndarray  # (n_y, F) u_a → f_a
-    residual_u: np.ndarray  # (n_y, r) u_a → the cost residuals' y part
-    identity: np.ndarray  # (2 n_y, 2 n_y) H = I
-    relaxed_C: np.ndarray | None = None
 
 
 class FootstepMpc:
@@ -110,151 +87,32 @@ class FootstepMpc:
         out = np.vstack([self.maps.cop, self.maps.com, self.maps.com_velocity])
         k = horizon + self.n_w
         self._out_y, self._out_x0 = out[:, :k].copy(), out[:, k:].copy()
-        self._structures: dict[tuple, _Structure] = {}
+        self._structures: dict[tuple, Structure] = {}
         self._backends: dict[tuple[int, int], object] = {}
-        self._rows: dict[int, tuple] = {}  # id(polygon) → (polygon, two-sided rows)
+        self._polygon_rows = RowCache()
 
     # ---- structure -----------------------------------------------------------------------
 
-    def _polygon_rows(self, polygon):
-        entry = self._rows.get(id(polygon))
-        if entry is None or entry[0] is not polygon:
-            if len(self._rows) > 4096:
-                self._rows.clear()
-            entry = self._rows[id(polygon)] = (polygon, two_sided_rows(polygon))
-        return entry[1]
-
-    def structure(self, horizon: FootstepHorizon) -> _Structure:
+    def structure(self, horizon: FootstepHorizon) -> Structure:
         """The matrices of this horizon's structure (built on first sight)."""
         entry = self._structures.get(horizon.key)
         if entry is None:
             if len(self._structures) >= CACHE_SIZE:
                 self._structures.clear()
-            entry = self._structures[horizon.key] = self._build_structure(horizon)
+            entry = self._structures[horizon.key] = build_structure(
+                horizon,
+                self.maps,
+                self.weights,
+                self.stride_weight,
+                self.tube,
+                self._out_y,
+                self._polygon_rows,
+            )
         return entry
-
-    def _build_structure(self, hz: FootstepHorizon) -> _Structure:
-        N, n_w, maps, w = self.horizon, self.n_w, self.maps, self.weights
-        variables = hz.variables
-        fixed = np.array([i for i, p in enumerate(hz.placements) if not p.variable], dtype=int)
-        F, Q = len(variables), len(fixed)
-        n_y, n_d = N + n_w + F, 2 + Q + F
-        k = N + n_w
-        var_col = {i: k + c for c, i in enumerate(variables)}
-        fixed_col = {int(i): 2 + c for c, i in enumerate(fixed)}
-
-        def anchor(step):  # Σ λ_i f_i as rows over y_a and d_a
-            ry, rd = np.zeros(n_y), np.zeros(n_d)
-            for i, lam in zip(step.placements, step.weights, strict=True):
-                if i in var_col:
-                    ry[var_col[i]] += lam
-                else:
-                    rd[fixed_col[i]] += lam
-            return ry, rd
-
-        def state_row(row):  # a row of axis_maps over [ξ, w, x0] split into (y_a, d_a)
-            ry, rd = np.zeros(n_y), np.zeros(n_d)
-            ry[:k], rd[:2] = row[:k], row[k:]
-            return ry, rd
-
-        A, E = [], []
-
-        def residual(weight, pair):
-            if weight > 0.0:
-                A.append(np.sqrt(weight) * pair[0])
-                E.append(np.sqrt(weight) * pair[1])
-
-        anchors = [anchor(s) for s in hz.steps]
-        for j in range(N):
-            py, pd = state_row(maps.cop[j])
-            residual(w.cop, (py - anchors[j][0], pd - anchors[j][1]))
-            cy, cd = state_row(maps.com[j + 1])
-            nxt = anchors[min(j + 1, N - 1)]
-            residual(w.com, (cy - nxt[0], cd - nxt[1]))
-            residual(w.com_velocity, state_row(maps.com_velocity[j + 1]))
-        for c, i in enumerate(variables):
-            ry, rd = np.zeros(n_y), np.zeros(n_d)
-            ry[k + c] = 1.0
-            stance = hz.placements[i].stance
-            if stance in var_col:
-                ry[var_col[stance]] -= 1.0
-            else:
-                rd[fixed_col[stance]] -= 1.0
-            rd[2 + Q + c] = -1.0
-            residual(self.stride_weight, (ry, rd))
-        A, E = np.array(A), np.array(E)
-        H = 2.0 * A.T @ A
-        H[N:k, N:k] += W_REGULARISATION * np.eye(n_w)
-        Rinv = np.linalg.inv(np.linalg.cholesky(H).T)
-        Gw = Rinv.T @ (2.0 * A.T @ E)
-
-        rows_C, rows_S, lo, hi, absolute = [], [], [], [], []
-
-        def add(normals, row_lo, row_hi, ly, ld):
-            lw = ly @ Rinv
-            rows_C.append(np.hstack([np.outer(normals[:, 0], lw), np.outer(normals[:, 1], lw)]))
-            rows_S.append(np.hstack([np.outer(normals[:, 0], ld), np.outer(normals[:, 1], ld)]))
-            lo.append(row_lo)
-            hi.append(row_hi)
-
-        count = 0
-        for j, step in enumerate(hz.steps):
-            normals, row_lo, row_hi = self._polygon_rows(step.polygon)
-            py, pd = state_row(maps.cop[j])
-            if step.relative:
-                py, pd = py - anchors[j][0], pd - anchors[j][1]
-            else:
-                absolute.append((slice(count, count + len(normals)), j))
-            add(normals, row_lo, row_hi, py, pd)
-            count += len(normals)
-        last = hz.steps[-1]
-        normals, row_lo, row_hi = self._polygon_rows(last.polygon)
-        ty, td = np.zeros(n_y), np.zeros(n_d)
-        ty[N - 1] = 1.0  # ξ^N
-        if last.relative:
-            ty, td = ty - anchors[-1][0], td - anchors[-1][1]
-        else:
-            absolute.append((slice(count, count + len(normals)), N))
-        add(normals, row_lo, row_hi, ty, td)
-        terminal = slice(count, count + len(normals))
-        count += len(normals)
-        if self.tube is not None:
-            for c in range(2):
-                ly = np.zeros(n_y)
-                ly[N + c] = 1.0
-                add(*self.tube, ly, np.zeros(n_d))
-        for c, i in enumerate(variables):
-            p = hz.placements[i]
-            ly, ld = np.zeros(n_y), np.zeros(n_d)
-            ly[k + c] = 1.0
-            if p.stance in var_col:
-                ly[var_col[p.stance]] -= 1.0
-            else:
-                ld[fixed_col[p.stance]] -= 1.0
-            add(*p.reach, ly, ld)
-        return _Structure(
-            out_u=(self._out_y @ Rinv[:k]).T.copy(),
-            steps_u=Rinv[k:].T.copy(),
-            residual_u=(A @ Rinv).T.copy(),
-            identity=np.eye(2 * n_y),
-            n_y=n_y,
-            n_d=n_d,
-            A=A,
-            E=E,
-            Rinv=Rinv,
-            Gw=Gw,
-            C=np.vstack(rows_C),
-            S=np.vstack(rows_S),
-            lo=np.concatenate(lo),
-            hi=np.concatenate(hi),
-            absolute=absolute,
-            terminal=terminal,
-            fixed=fixed,
-        )
 
     # ---- one period ----------------------------------------------------------------------
 
-    def data(self, data: FootstepInput, st: _Structure) -> np.ndarray:
+    def data(self, data: FootstepInput, st: Structure) -> np.ndarray:
         """d per axis (2, n_d): [x^0, fixed soles, strides]."""
         hz = data.horizon
         x0 = data.reference_state if self.scheme == "ol" else data.state
@@ -296,7 +154,7 @@ class FootstepMpc:
             relaxed = True
         return self.solution(data, st, d, result, relaxed)
 
-    def relaxed_problem(self, problem: tuple, st: _Structure) -> tuple:
+    def relaxed_problem(self, problem: tuple, st: Structure) -> tuple:
         """The least-violation QP over [u, u_s], u_s = √ρ s on the terminal rows."""
         _, g, C, lo, hi = problem
         t, k = st.terminal, st.terminal.stop - st.terminal.start
@@ -316,12 +174,12 @@ class FootstepMpc:
         gr = np.concatenate([g, np.full(k, self.relax_scale)])
         return np.eye(n + k), gr, st.relaxed_C, lower, upper
 
-    def _backend_relaxed(self, st: _Structure):
+    def _backend_relaxed(self, st: Structure):
         m, n = st.C.shape
         k = st.terminal.stop - st.terminal.start
         return self._backend(n + k, m + 2 * k)
 
-    def solution(self, data, st: _Structure, d, result, relaxed: bool) -> FootstepSolution:
+    def solution(self, data, st: Structure, d, result, relaxed: bool) -> FootstepSolution:
         N = self.horizon
         n = 2 * st.n_y
         u = result.z[:n].reshape(2, st.n_y)
