@@ -14,12 +14,14 @@ period's structure from the plan (``HorizonBuilder.build``). The first pass star
 empty caches (a structure's matrices are built on its first sight, ~1 ms): "first pass" (horizon
 and MPC) counts those builds; the other passes are the steady state of a run that has seen its
 gait's structures. "footsteps": periods with 0/1/2/3 footstep variables.
-Single core: OMP_NUM_THREADS=1; on this shared 2-core machine compare the columns of one run.
+Single core: OMP_NUM_THREADS=1; on this shared 2-core machine compare the columns of one run
+(p99s carry other jobs' interference and the interpreter's garbage collections).
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import time
 
@@ -98,6 +100,8 @@ def main() -> None:
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for name, overrides in RUNS.items():
         setup, periods = recorded(name, overrides)
+        gc.collect()
+        gc.freeze()  # the recorded periods (80 plans) are not the loop's: keep them out of GC
         t, first, sizes, structures = measure(setup, periods, args.repeat)
         counts = np.bincount(sizes, minlength=4)
         print(

@@ -41,11 +41,14 @@ def load(paths: list[Path], metric: str) -> dict:
 
 
 def figure(data: dict, path: Path, metric: str) -> None:
-    fig, axes = plt.subplots(2, 4, figsize=(13, 5.6), sharex=True, sharey=True)
+    fig, axes = plt.subplots(2, 4, figsize=(13, 5.8), sharex=True, sharey=True)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for c, ((scenario, plant), cells) in enumerate(sorted(data.items())):
+    scenarios = sorted({scenario for scenario, _ in data})
+    for (scenario, plant), cells in sorted(data.items()):
+        colour = colours[scenarios.index(scenario) % len(colours)]
+        width, alpha = (2.2, 1.0) if plant == "humanoid" else (1.0, 0.55)
         for ax, direction in zip(axes.flat, DIRECTIONS, strict=True):
-            for mode, style in (("fixed", "--"), ("adapted", "-")):
+            for mode, style, marker in (("adapted", "-", "o"), ("fixed", "--", "x")):
                 points = sorted(
                     (impulse, s / n)
                     for (m, impulse, d), (s, _, n) in cells.items()
@@ -54,20 +57,36 @@ def figure(data: dict, path: Path, metric: str) -> None:
                 if not points:
                     continue
                 x, y = zip(*points, strict=True)
-                label = f"{scenario} ({plant}), {mode}" if direction == 0.0 else None
-                ax.plot(x, y, style, marker="o", ms=3, color=colours[c % len(colours)], label=label)
+                label = f"{scenario}, {plant}, {mode}" if direction == 0.0 else None
+                ax.plot(
+                    x,
+                    y,
+                    style,
+                    marker=marker,
+                    ms=4,
+                    lw=width,
+                    alpha=alpha,
+                    color=colour,
+                    label=label,
+                )
     for ax, direction in zip(axes.flat, DIRECTIONS, strict=True):
         name = NAMES.get(direction, "")
-        ax.set_title(f"{direction:g}° {name}".strip(), fontsize=9)
+        ax.set_title(f"push towards {direction:g}° {name}".strip(), fontsize=9)
         ax.set_ylim(-0.05, 1.05)
         ax.grid(alpha=0.3)
     for ax in axes[1]:
-        ax.set_xlabel("push impulse [N·s] (0.2 s pushes)")
+        ax.set_xlabel("impulse [N·s] (0.2 s push)")
     for ax in axes[:, 0]:
-        ax.set_ylabel(("up at the end" if metric == "up" else "exit 0") + " [share of runs]")
-    fig.legend(loc="lower center", ncol=2, fontsize=8, frameon=False)
-    fig.suptitle("Push recovery: fixed (dashed) vs adapted (solid) footsteps, RCL-MPC", fontsize=11)
-    fig.tight_layout(rect=(0, 0.12, 1, 0.96))
+        ax.set_ylabel("up at the end" if metric == "up" else "exit 0")
+    fig.legend(loc="lower center", ncol=4, fontsize=8, frameon=False)
+    fig.suptitle(
+        "Share of runs "
+        + ("still up (no fall)" if metric == "up" else "exiting 0")
+        + ": fixed (dashed, ×) vs adapted (solid, o) footsteps, RCL-MPC; "
+        "full body thick, LIPM thin",
+        fontsize=10,
+    )
+    fig.tight_layout(rect=(0, 0.08, 1, 0.96))
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
 
