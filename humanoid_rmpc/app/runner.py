@@ -47,7 +47,9 @@ class RunResult:
     fall_time: float | None  # [s]
     stop_reason: str
     wall_time: float  # [s]
-    mpc_inputs: tuple = ()  # every period's MpcInput, when run(..., keep_mpc_inputs=True)
+    # every period's MpcInput, when run(..., keep_mpc_inputs=True); with footstep adaptation
+    # (t, x, x_ref, decision) per period (the QP then depends on the plan as it was)
+    mpc_inputs: tuple = ()
     diverged_time: float | None = None  # [s] LIPM: the capture point left for good (see above)
     failure: str | None = None  # the simulation itself failed (MuJoCo blew up), from the plant
     adaptation: Adaptation | None = None  # what footstep adaptation did ([plan.adapt])
