@@ -241,7 +241,7 @@ BAD = [
     (
         "bad set value",
         '[set]\n"timing.horizon" = 0\n',
-        'set."timing.horizon" (timing.horizon): must be an integer >= 1',
+        'set."timing.horizon" (timing.horizon): must be an integer in [1, 100]',
     ),
     (
         "unknown field",
@@ -252,7 +252,7 @@ BAD = [
         "negative magnitude",
         "[push]\nmagnitude_n = [1.0, -2.0]\ndirection_deg = [0.0]\n"
         "onset_s = [1.0]\nduration_s = [1.0]\n",
-        "push.magnitude_n[1]: must be >= 0",
+        "push.magnitude_n[1]: must be in [0, 1e+08] N",
     ),
     (
         "two magnitudes",
@@ -268,7 +268,7 @@ BAD = [
     (
         "push too long",
         "[push]\nmagnitude_n = [1.0]\ndirection_deg = [0.0]\nonset_s = [1.0]\nduration_s = [0.0]\n",
-        "push.duration_s[0]: must be > 0",
+        "push.duration_s[0]: must be in (0, 600] s",
     ),
 ]
 

@@ -23,6 +23,7 @@ COLOURS: dict[str, RGB] = {
     "push": (0, 185, 185),  # the push f on the CoM
     "left": (90, 150, 255),  # left sole: its contact force, CoP and footsteps
     "right": (255, 120, 200),  # right sole
+    "planned": (150, 150, 150),  # footstep adaptation: the scenario's planned landings
     "ground": (60, 80, 100),  # the floor plane
     "fall": (170, 0, 0),
     "tube_gauge": (225, 30, 30),

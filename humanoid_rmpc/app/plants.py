@@ -32,6 +32,7 @@ def make_plant(setup: ControllerSetup) -> Plant:
             s.plant.divergence,
             model_error=error,
             seed=s.plant.seed,
+            saturates=s.plant.cop_saturation,
         )
     from humanoid_rmpc.sim.humanoid_setup import make_humanoid_plant
 

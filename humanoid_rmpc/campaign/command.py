@@ -26,7 +26,9 @@ def campaign_command(args: argparse.Namespace) -> int:
 
     if args.workers is not None and args.scheduler is not None:
         raise ScenarioError("--workers", args.workers, "no --workers with --scheduler")
-    summary = run_campaign(args.file, args.out, args.workers, args.scheduler, progress=not args.quiet)
+    summary = run_campaign(
+        args.file, args.out, args.workers, args.scheduler, progress=not args.quiet
+    )
     if not args.quiet:
         print(format_summary(summary))
         print(f"results: {args.out / 'results.parquet'}, summary: {args.out / 'summary.json'}")

@@ -40,9 +40,10 @@ from pathlib import Path
 from typing import Any
 
 from humanoid_rmpc.errors import ScenarioError
-from humanoid_rmpc.scenario.fields import Table, check_number
+from humanoid_rmpc.scenario.fields import Table
 from humanoid_rmpc.scenario.overrides import Path as OverridePath
 from humanoid_rmpc.scenario.overrides import parse_path
+from humanoid_rmpc.scenario.spec import DURATION_MAX, Spec, check_number
 
 DISTRIBUTIONS = ("uniform", "integers", "choice")
 DESIGNS = ("fixed", "per_push")  # W: the file's, or designed for each push (push_max_n = |f|)
@@ -141,16 +142,23 @@ def _push_axes(t: Table) -> tuple[list[Axis], str]:
         )
     unit = "n" if t.has("magnitude_n") else "f_max"
     magnitude = f"magnitude_{unit}"
+    # the ranges of a scenario's disturbance fields (each run's scenario is validated again)
+    magnitude_range = dict(unit="N", high=1e8) if unit == "n" else dict(high=1e6)
     spec = [
-        (magnitude, f"push_magnitude_{unit}", dict(nonnegative=True)),
-        ("direction_deg", "push_direction_deg", {}),
-        ("onset_s", "push_onset_s", dict(nonnegative=True)),
-        ("duration_s", "push_duration_s", dict(positive=True)),
+        (magnitude, f"push_magnitude_{unit}", dict(low=0.0, **magnitude_range)),
+        ("direction_deg", "push_direction_deg", dict(unit="deg", low=-360.0, high=360.0)),
+        ("onset_s", "push_onset_s", dict(unit="s", low=0.0, high=DURATION_MAX)),
+        (
+            "duration_s",
+            "push_duration_s",
+            dict(unit="s", low=0.0, low_open=True, high=DURATION_MAX),
+        ),
     ]
     axes = []
     for field, key, bounds in spec:
         axis = _axis(key, t.name(field), None, t.raw(field))
-        _check_push_values(axis, lambda name, v, b=bounds: check_number(name, v, **b))
+        check = Spec(field, "number", "", **bounds).check
+        _check_push_values(axis, check)
         axes.append(axis)
     design = _axis("push_design_w", t.name("design_w"), None, t.raw("design_w", ["fixed"]))
 
@@ -162,7 +170,7 @@ def _push_axes(t: Table) -> tuple[list[Axis], str]:
         raise ScenarioError(design.origin, None, "a list or { choice = [...] }")
     _check_push_values(design, _design)
     axes.append(design)
-    kind = t.string("kind", "constant")
+    kind = t.read(Spec("kind", "string", "", "constant"))
     if kind not in PUSH_KINDS:
         raise ScenarioError(
             t.name("kind"),
@@ -173,10 +181,15 @@ def _push_axes(t: Table) -> tuple[list[Axis], str]:
     return axes, unit
 
 
+# a bound on a campaign's work: 10⁶ draws per grid point (lipm_random has 10⁴)
+SAMPLES = Spec("samples", "integer", "", 1, low=1, high=1_000_000)
+SEED = Spec("seed", "integer", "", 0, low=0, high=2**32 - 1)
+
+
 def parse_campaign(data: dict, source: Path) -> Campaign:
     """Validate a campaign given as the dict of its parsed TOML file."""
     top = Table(data, "")
-    scenario = (source.parent / top.string("scenario")).resolve()
+    scenario = (source.parent / top.read(Spec("scenario", "string", ""))).resolve()
     if not scenario.is_file():
         raise ScenarioError("scenario", top.raw("scenario"), f"an existing file ({scenario})")
     fixed = []
@@ -199,16 +212,16 @@ def parse_campaign(data: dict, source: Path) -> Campaign:
         raise ScenarioError(record.name("summary"), fields, "an array of summary field names")
     record.finish()
     has_random = any(a.random is not None for a in axes)
-    samples = top.integer("samples", 1, minimum=1)
+    samples = top.read(SAMPLES)
     if samples > 1 and not has_random:
         raise ScenarioError("samples", samples, "1 when no axis is random")
     campaign = Campaign(
-        name=top.string("name", source.stem),
-        description=top.string("description", ""),
+        name=top.read(Spec("name", "string", "", source.stem)),
+        description=top.read(Spec("description", "string", "", "")),
         source=source,
         scenario=scenario,
         samples=samples,
-        seed=top.integer("seed", 0, minimum=0),
+        seed=top.read(SEED),
         fixed=tuple(fixed),
         axes=tuple(axes),
         push_unit=push_unit,

@@ -3,7 +3,8 @@ or a live stream to a viewer while it runs (``run --spawn``, :class:`LiveRecordi
 
 Every rerun call of the package lives in this package (the SDK's API moves between versions):
 ``columns`` (time columns, series), ``scene`` (the 3-D world), ``robot`` (the robot's geoms and
-poses), ``series`` (the plots), ``text`` (description, event log), ``blueprint`` (the layout).
+poses), ``series`` (the plots), ``text`` (description, event log), ``adaptation`` (footstep
+adaptation: planned and adapted soles, swing targets), ``blueprint`` (the layout).
 One dedicated :class:`rerun.RecordingStream` per recording, so recordings made in parallel
 never mix. Styling is logged once as static data; every time series is sent as columns on the
 ``sim_time`` timeline (a duration), one ``send_columns`` per entity and piece of the log.
@@ -14,7 +15,10 @@ Entity tree (metres, world frame x forward, y left, z up):
     events                       text log: push start/end, relaxed MPC period, touchdown, fall
     world                        view coordinates
     world/ground                 the floor plane (static)
-    world/footsteps              every planned sole rectangle (static)
+    world/footsteps              every sole rectangle of the plan as run (static)
+    world/footsteps_planned      with footstep adaptation: the scenario's planned landings (static)
+    world/landings               ... each landing point the footstep QP chose, when it chose it
+    world/sole_targets/{left,right}  ... both sole targets every tick (retargeted swings)
     world/support                𝒫 of the current plan phase, on the ground (at phase changes)
     world/tightened              𝒫 ⊖ 𝒩 ⊖ KZ (19) of the current phase
     world/com                    CoM at z = com_height (every tick)
@@ -47,6 +51,7 @@ import rerun as rr
 
 from humanoid_rmpc.app.events import run_events
 from humanoid_rmpc.app.observer import RunObserver
+from humanoid_rmpc.app.recording.adaptation import log_adaptation
 from humanoid_rmpc.app.recording.blueprint import blueprint
 from humanoid_rmpc.app.recording.columns import TIMELINE, send_scalars
 from humanoid_rmpc.app.recording.robot import ROBOT_RATE, log_geoms, log_poses
@@ -125,6 +130,7 @@ class Recorder:
             send_scalars(self.rec, "plots/tracking/limit", ends, np.ones(2))
         log_summary(self.rec, result.setup, result.log, result.stop_reason)
         log_events(self.rec, run_events(result))
+        log_adaptation(self.rec, result, self.floor)
 
 
 def split_log(log: dict[str, np.ndarray]) -> tuple[dict, dict]:
