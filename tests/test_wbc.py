@@ -361,16 +361,28 @@ def test_no_bound_value_behaves_like_an_omitted_bound():
     assert np.any(C @ x > u - 1e-8)  # some constraint is active: the bounds matter
 
 
-def test_fixed_sizes_across_support_changes(robot):
-    """The QP keeps its sizes; a swing foot's cone rows are slack, not removed."""
+def test_each_support_has_its_own_qp_without_the_swing_wrench(robot):
+    """A swinging sole has no wrench variables, equality or cone rows: the single-support QP is
+    6 variables, 6 equalities and 17 rows smaller, built once and reused, and its solution (the
+    swing wrench exactly zero) satisfies every constraint of the double-support layout too."""
     wbc = make_wbc(robot)
     wbc.update(robot.stand_q, np.zeros(robot.nv))
     feet = sole_positions(wbc)
-    shapes = (wbc.qp.H.shape, wbc.qp.A.shape, wbc.qp.C.shape)
+    both = double_support(wbc)
+    wbc.compute(feet["left"][:2], COM_HEIGHT, OMEGA, both)
+    double = wbc.qp
+    n, n_eq, n_in = double.H.shape[0], double.A.shape[0], double.C.shape[0]
+    assert (n, n_eq, n_in) == (robot.nv + 12, 18, 2 * CONE_ROWS + 2 * (robot.nv - 6))
     swing = FootTarget(feet["right"], np.zeros(3), np.zeros(3), 0.0, 0.0, 0.0, False, 0.0)
-    wbc.build(
-        feet["left"][:2], COM_HEIGHT, OMEGA, ContactTargets(standing_foot(feet["left"]), swing)
+    single = ContactTargets(standing_foot(feet["left"]), swing)
+    sol = wbc.compute(feet["left"][:2], COM_HEIGHT, OMEGA, single)
+    assert (wbc.qp.H.shape[0], wbc.qp.A.shape[0], wbc.qp.C.shape[0]) == (
+        n - 6,
+        n_eq - 6,
+        n_in - CONE_ROWS,
     )
-    assert (wbc.qp.H.shape, wbc.qp.A.shape, wbc.qp.C.shape) == shapes
-    rows = slice(CONE_ROWS, 2 * CONE_ROWS)
-    assert np.all(wbc.qp.l[rows] == -1.0) and np.all(wbc.qp.u[rows] == 1.0)
+    assert np.all(sol.wrenches[1] == 0.0)
+    check_solution(wbc, sol, single)
+    check_kkt(wbc.qp, np.concatenate([sol.joint_accelerations, sol.wrenches[0] / WRENCH_SCALE]))
+    wbc.compute(feet["left"][:2], COM_HEIGHT, OMEGA, both)
+    assert wbc.qp is double  # built once per support, then refilled in place

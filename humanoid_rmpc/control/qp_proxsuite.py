@@ -6,8 +6,18 @@ The caller fills the preallocated arrays :attr:`H`, :attr:`g`, :attr:`A`, :attr:
 :attr:`l`, :attr:`u` in place and calls :meth:`solve`. The first solve initialises the solver and
 computes its Ruiz preconditioner; later solves ``update()`` the data and keep that preconditioner
 (recomputing it costs ~190 µs on a whole-body QP), warm-starting from the previous primal-dual
-result. Every solve checks ``results.info.status``; anything but ``PROXQP_SOLVED`` raises
+result, or from a primal point the caller gives (a QP of another shape solved last tick). Every
+solve checks ``results.info.status``; anything but ``PROXQP_SOLVED`` raises
 :class:`~humanoid_rmpc.errors.SolverError` with the status and a copy of the problem.
+
+The rows of A and C are one array (A on top), and b above l and u (:attr:`rows`,
+:attr:`lower`, :attr:`upper`): a backend that takes equalities as rows with equal bounds reads
+them without a copy.
+
+Proximal step ρ. ProxSuite's default ρ = 1e-6 regularises H + ρI for QPs that are only
+convex; the whole-body QP is strictly convex (its regularisation makes H ≥ 1e-4 I), and with
+ρ = 1e-8 the recorded whole-body QPs of `walk_forward` took 2.45 iterations on average instead
+of 3.46, their solutions closer to the exact optimum (``benchmarks/bench_wbc_qp.py``).
 
 Absent bounds: a one-sided row gets ``±NO_BOUND``, the value ProxSuite itself stores for a bound
 given as ``None`` (``helpers::infinite_bound = sqrt(DBL_MAX)``), so it is treated exactly like an
@@ -35,6 +45,7 @@ class ProxQpSettings:
     eps_rel: float = 0.0
     eps_primal_inf: float = 1e-8  # the default 1e-4 declared feasible whole-body QPs infeasible
     eps_dual_inf: float = 1e-8
+    rho: float = 1e-8  # proximal step; H ≥ 1e-4 I needs none (module docstring)
     max_iter: int = 15  # caps on the outer and the inner iterations per outer one: a failing
     max_iter_in: int = 15  # solve ran for seconds; normal ones take 2-20 in all
     warm_start: bool = True
@@ -62,11 +73,12 @@ class DenseQp:
         self.settings = settings or ProxQpSettings()
         self.H = np.zeros((n, n))
         self.g = np.zeros(n)
-        self.A = np.zeros((n_eq, n))
-        self.b = np.zeros(n_eq)
-        self.C = np.zeros((n_in, n))
-        self.l = np.full(n_in, -NO_BOUND)
-        self.u = np.full(n_in, NO_BOUND)
+        self.rows = np.zeros((n_eq + n_in, n))  # [A; C]
+        self.lower = np.concatenate([np.zeros(n_eq), np.full(n_in, -NO_BOUND)])  # [b; l]
+        self.upper = np.concatenate([np.zeros(n_eq), np.full(n_in, NO_BOUND)])  # [b; u]
+        self.A, self.C = self.rows[:n_eq], self.rows[n_eq:]
+        self.b, self.l, self.u = self.lower[:n_eq], self.lower[n_eq:], self.upper[n_eq:]
+        self.n_eq = n_eq
         self._sizes = (n, n_eq, n_in)
         self._qp = self._new_solver(self.settings.warm_start)
         self._initialised = False
@@ -82,6 +94,7 @@ class DenseQp:
         s.eps_rel = self.settings.eps_rel
         s.eps_primal_inf = self.settings.eps_primal_inf
         s.eps_dual_inf = self.settings.eps_dual_inf
+        s.default_rho = self.settings.rho
         s.max_iter = self.settings.max_iter
         s.max_iter_in = self.settings.max_iter_in
         s.verbose = False
@@ -98,8 +111,11 @@ class DenseQp:
             *(x.copy() for x in (self.H, self.g, self.A, self.b, self.C, self.l, self.u))
         )
 
-    def solve(self) -> np.ndarray:
+    def solve(self, initial: np.ndarray | None = None) -> np.ndarray:
         """Solve the current data; return the primal solution x (a view, valid until next solve).
+
+        ``initial``: a primal starting point (n,) instead of the previous result (whose problem
+        may be far from this one).
 
         A warm-started solve that fails is retried once from scratch by a new solver object (new
         preconditioner, no initial guess; counted in :attr:`retries`), which then replaces the
@@ -113,7 +129,14 @@ class DenseQp:
         else:
             qp.init(*data, True)
             self._initialised = True
-        qp.solve()
+        if initial is not None and self.settings.warm_start:
+            qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START
+            qp.solve(initial, None, None)
+            qp.settings.initial_guess = (
+                proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+            )
+        else:
+            qp.solve()
         self.solves += 1
         if qp.results.info.status != _SOLVED and self.settings.warm_start:
             # Re-initialising the same object kept the state of the failed solve (its proximal

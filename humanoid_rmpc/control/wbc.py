@@ -1,21 +1,22 @@
-"""Whole-body task-space inverse dynamics: one ProxSuite QP per control tick.
+"""Whole-body task-space inverse dynamics: one QP per control tick (ProxSuite by default).
 
-Decision variables x = [q̈ (nv), λ_left (6), λ_right (6)]: the generalised accelerations and one
-wrench per sole, λ = [f, τ] in the sole frame at the sole centre (a 6-D wrench rather than four
-corner forces: 12 variables instead of 24, and the exact corner-force cone of a rectangular sole
-written on the wrench, Caron et al., "Stability of surface contacts", ICRA 2015). The joint
-torques are eliminated: they follow from the actuated rows of the dynamics,
+Decision variables x = [q̈ (nv), λ_k per contact sole k (6)]: the generalised accelerations and
+one wrench per sole in contact, λ = [f, τ] in the sole frame at the sole centre (a 6-D wrench
+rather than four corner forces: 12 variables instead of 24 in double support, and the exact
+corner-force cone of a rectangular sole written on the wrench, Caron et al., "Stability of
+surface contacts", ICRA 2015). A swinging sole has no variables (its wrench is zero, exactly).
+The joint torques are eliminated: they follow from the actuated rows of the dynamics,
 
     τ = M_a q̈ + h_a − Σ J_a,kᵀ λ_k.
 
-Hard constraints, all with fixed sizes whatever the support:
+Hard constraints (the layout of each support's QP: :mod:`humanoid_rmpc.control.wbc_support`):
 
 - floating-base dynamics, the 6 unactuated rows: M_u q̈ + h_u = Σ J_u,kᵀ λ_k;
-- per foot k in contact: sole acceleration J_k q̈ + J̇_k v = −K_d v_k (LOCAL, 6 rows); a foot not
-  in contact uses the same 6 rows for λ_k = 0;
-- per foot, 17 rows on λ_k: f_min ≤ f_z ≤ f_max (force-transfer ramp: f_max = weight·m·g·(1 +
-  margin)), the friction pyramid |f_x|, |f_y| ≤ μ/√2 f_z (inside MuJoCo's cone), the CoP in the
-  sole |τ_x| ≤ l_y f_z, |τ_y| ≤ l_x f_z, and the 8 yaw-torque rows of the corner-force cone;
+- per contact sole k: sole acceleration J_k q̈ + J̇_k v = −K_d v_k (LOCAL, 6 rows);
+- per contact sole, 17 rows on λ_k: f_min ≤ f_z ≤ f_max (force-transfer ramp: f_max =
+  weight·m·g·(1 + margin)), the friction pyramid |f_x|, |f_y| ≤ μ/√2 f_z (inside MuJoCo's cone),
+  the CoP in the sole |τ_x| ≤ l_y f_z, |τ_y| ≤ l_x f_z, and the 8 yaw-torque rows of the
+  corner-force cone;
 - torque limits: τ_min ≤ M_a q̈ + h_a − Σ J_a,kᵀ λ_k ≤ τ_max;
 - joint position limits as acceleration bounds: q_min ≤ q + v h + ½ q̈ h² ≤ q_max over the
   horizon h (hinge joints: q[7:] and v[6:] share the joint order).
@@ -32,24 +33,46 @@ L̇ = 0 and c̈ᶻ = 0, the contact CoP is p: the model error n of (5) is what t
 leave; CoM height PD; angular momentum damping L̇ = −K_L L; base and torso upright with the
 feet's mean yaw; swing-foot pose tracking (feed-forward + PD); a posture PD toward the stand
 configuration.
+
+Per tick the build fills preallocated arrays in place: the rows of the task matrix are written
+with their weights folded into the copy, the Hessian's q̈ block is one product TᵀT, and what
+changes only with the support (which QP, which rows are swing rows) or with the feet's headings
+is set when it changes.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from humanoid_rmpc.control.qp_proxsuite import NO_BOUND, DenseQp, ProxQpSettings
+from humanoid_rmpc.control.qp_proxsuite import NO_BOUND, ProxQpSettings
+from humanoid_rmpc.control.wbc_support import (
+    CONE_ROWS,
+    SOLVERS,
+    WRENCH,
+    WRENCH_SCALE,
+    SupportQp,
+    contact_cone,
+)
 from humanoid_rmpc.control.wbc_tasks import RobotTerms, mean_yaw, rotation_error, yaw_rotation
 from humanoid_rmpc.plan.contacts import SIDES, ContactTargets, FootTarget
 
+__all__ = [
+    "CONE_ROWS",
+    "WRENCH",
+    "WRENCH_SCALE",
+    "WbcConfig",
+    "WbcSolution",
+    "WholeBodyController",
+    "contact_cone",
+    "lipm_mean_acceleration",
+]
+
 GRAVITY = 9.81  # [m/s²]
-WRENCH = 6
-CONE_ROWS = 17  # f_z bounds, 4 friction, 4 CoP, 8 yaw
 TASK_ROWS = 24  # CoM 3, angular momentum 3, base 3, torso 3, swing 6 + 6
-WRENCH_SCALE = 100.0  # [N], [N·m]: the QP's wrench variables are λ / WRENCH_SCALE (conditioning)
 
 
 @dataclass(frozen=True)
@@ -103,6 +126,9 @@ class WbcConfig:
     acceleration_regularisation: float = 1e-4
     force_regularisation: float = 1e-6  # on N²
     moment_regularisation: float = 1e-4  # on (N·m)², keeps each sole's CoP central
+    # the QP solver: "proxsuite" (the default) or "daqp" (dual active set; the same solutions
+    # to the torque resolution, tests/test_wbc_solvers.py, about twice as fast)
+    solver: str = "proxsuite"
     qp: ProxQpSettings = ProxQpSettings()
 
 
@@ -112,7 +138,7 @@ class WbcSolution(NamedTuple):
     joint_accelerations: np.ndarray  # (nv,) q̈, Pinocchio's local velocity convention
     wrenches: np.ndarray  # (2, 6) [f (N), τ (N·m)] per sole (left, right), sole frame
     joint_torques: np.ndarray  # (nv − 6,) τ [N·m], Pinocchio joint order
-    iterations: int  # ProxSuite iterations
+    iterations: int  # solver iterations
 
 
 def lipm_mean_acceleration(
@@ -124,50 +150,11 @@ def lipm_mean_acceleration(
     if hold <= 0.0:
         return omega * omega * (com - cop)
     wh = omega * hold
-    return (omega * np.sinh(wh) * (com - cop) + (np.cosh(wh) - 1.0) * com_velocity) / hold
-
-
-def contact_cone(friction: float, half_length: float, half_width: float) -> np.ndarray:
-    """The 17 × 6 matrix K of a rectangular sole's wrench cone; row 0 is f_z, rows 1.. are ≤ 0.
-
-    Rows 1-4: friction pyramid ±f_x, ±f_y ≤ μ' f_z with μ' = μ/√2; rows 5-8: CoP in the sole
-    ±τ_x ≤ l_y f_z, ±τ_y ≤ l_x f_z; rows 9-16: the yaw bounds of the corner-force cone,
-    τ_z ≥ −μ'(X+Y) f_z + |Y f_x − μ' τ_x| + |X f_y − μ' τ_y| and
-    τ_z ≤ μ'(X+Y) f_z − |Y f_x + μ' τ_x| − |X f_y + μ' τ_y| (X = l_x, Y = l_y) [Caron 2015].
-    """
-    mu = friction / np.sqrt(2.0)
-    X, Y = half_length, half_width
-    rows = [[0, 0, 1, 0, 0, 0]]
-    rows += [
-        [1, 0, -mu, 0, 0, 0],
-        [-1, 0, -mu, 0, 0, 0],
-        [0, 1, -mu, 0, 0, 0],
-        [0, -1, -mu, 0, 0, 0],
-    ]
-    rows += [[0, 0, -Y, 1, 0, 0], [0, 0, -Y, -1, 0, 0], [0, 0, -X, 0, 1, 0], [0, 0, -X, 0, -1, 0]]
-    for s1 in (1.0, -1.0):
-        for s2 in (1.0, -1.0):
-            rows.append([s1 * Y, s2 * X, -mu * (X + Y), -s1 * mu, -s2 * mu, -1.0])
-            rows.append([s1 * Y, s2 * X, -mu * (X + Y), s1 * mu, s2 * mu, 1.0])
-    return np.array(rows, dtype=float)
-
-
-class _FootBlocks(NamedTuple):
-    """Views of the QP arrays that belong to one foot (filled in place every tick)."""
-
-    base_wrench: np.ndarray  # A[:6, λ_k]: −J_u,kᵀ
-    torque_wrench: np.ndarray  # C[torque rows, λ_k]: −J_a,kᵀ
-    rows_q: np.ndarray  # A[contact rows, q̈]
-    rows_wrench: np.ndarray  # A[contact rows, λ_k]
-    rows_b: np.ndarray  # b[contact rows]
-    cone_l: np.ndarray  # l[cone rows]
-    cone_u: np.ndarray  # u[cone rows]
-    task: np.ndarray  # swing rows of the task matrix
-    target: np.ndarray  # swing rows of the task target
+    return (omega * math.sinh(wh) * (com - cop) + (math.cosh(wh) - 1.0) * com_velocity) / hold
 
 
 class WholeBodyController:
-    """The whole-body QP of one robot: sizes fixed at construction, data refilled every tick."""
+    """The whole-body QPs of one robot (one per support, built on first use), refilled per tick."""
 
     def __init__(
         self,
@@ -184,9 +171,10 @@ class WholeBodyController:
         """
         self.terms = terms
         self.config = cfg = config or WbcConfig()
+        if cfg.solver not in SOLVERS:
+            raise ValueError(f"unknown whole-body QP solver {cfg.solver!r} (one of {SOLVERS})")
         nv = terms.nv
         self.nv, self.na = nv, nv - 6
-        self.n = nv + 2 * WRENCH
         limits = np.asarray(torque_limits, dtype=float)
         if limits.ndim == 1:
             limits = np.stack([-limits, limits])
@@ -196,46 +184,27 @@ class WholeBodyController:
         self.weight = terms.mass * GRAVITY  # [N]
         if terms.model.nq != nv + 1:
             raise ValueError("the whole-body QP expects a free base and hinge/slide joints only")
-        n_in = 2 * CONE_ROWS + 2 * self.na
-        self.qp = qp = DenseQp(self.n, 6 + 2 * WRENCH, n_in, cfg.qp)
         self._cone = contact_cone(cfg.friction, *self.half_extents)
-        torque_rows = slice(2 * CONE_ROWS, 2 * CONE_ROWS + self.na)
-        limit_rows = slice(2 * CONE_ROWS + self.na, n_in)
-        qp.C[limit_rows, 6:nv] = np.eye(self.na)
-        self._limit_l, self._limit_u = qp.l[limit_rows], qp.u[limit_rows]
+        self._wrench_regularisation = WRENCH_SCALE**2 * np.array(
+            [cfg.force_regularisation] * 3 + [cfg.moment_regularisation] * 3
+        )
+        self._supports: dict[tuple[str, ...], SupportQp] = {}
+        self._support: SupportQp | None = None  # the support of the last build
+        self._solved: SupportQp | None = None  # the support of the last solution
+        # joint limits as q̈ bounds: (q_min − q − v h)·2/h² ≤ q̈ ≤ (q_max − q − v h)·2/h²
         if joint_limits is None:
             joint_limits = (np.full(self.na, -np.inf), np.full(self.na, np.inf))
-        margin = cfg.joint_limit_margin
+        margin, h = cfg.joint_limit_margin, cfg.joint_limit_horizon
         self.joint_min = np.asarray(joint_limits[0], dtype=float) + margin  # [rad]
         self.joint_max = np.asarray(joint_limits[1], dtype=float) - margin  # [rad]
         self._limited = np.isfinite(self.joint_min) & np.isfinite(self.joint_max)
+        self._all_limited = bool(self._limited.all())
+        self._limit_scale = 2.0 / h**2  # [1/s²]
+        self._scaled_min = np.where(self._limited, self.joint_min, 0.0) * self._limit_scale
+        self._scaled_max = np.where(self._limited, self.joint_max, 0.0) * self._limit_scale
         self._limit_work = np.zeros(self.na)
-        self._task = np.zeros((TASK_ROWS, nv))
-        self._target = np.zeros(TASK_ROWS)
-        self._feet = []
-        for k in range(2):
-            cols = slice(nv + WRENCH * k, nv + WRENCH * (k + 1))
-            rows, cone = slice(6 + WRENCH * k, 6 + WRENCH * (k + 1)), slice(17 * k, 17 * (k + 1))
-            qp.C[cone, cols] = self._cone
-            swing = slice(12 + 6 * k, 18 + 6 * k)
-            self._feet.append(
-                _FootBlocks(
-                    qp.A[:6, cols],
-                    qp.C[torque_rows, cols],
-                    qp.A[rows, :nv],
-                    qp.A[rows, nv:],
-                    qp.b[rows],
-                    qp.l[cone],
-                    qp.u[cone],
-                    self._task[swing],
-                    self._target[swing],
-                )
-            )
-        self._base_q, self._base_b = qp.A[:6, :nv], qp.b[:6]
-        self._torque_rows = qp.C[torque_rows]
-        self._torque_q = qp.C[torque_rows, :nv]
-        self._torque_l, self._torque_u = qp.l[torque_rows], qp.u[torque_rows]
-        self._sqrt_w = np.sqrt(
+        # tasks: rows T (TASK_ROWS, nv) and targets y, both with their √weights folded in
+        sqrt_w = np.sqrt(
             [cfg.com_weight] * 2
             + [cfg.com_height_weight]
             + [cfg.angular_momentum_weight] * 2
@@ -244,13 +213,26 @@ class WholeBodyController:
             + [cfg.torso_weight] * 3
             + [cfg.swing_weight] * 12
         )
-        reg = WRENCH_SCALE**2 * np.tile(
-            [cfg.force_regularisation] * 3 + [cfg.moment_regularisation] * 3, 2
+        self._sqrt_w = sqrt_w
+        self._com_row_scale = (sqrt_w[0:3] / terms.mass)[:, None]
+        self._momentum_row_scale = sqrt_w[3:6, None].copy()
+        self._task = np.zeros((TASK_ROWS, nv))
+        self._target = np.zeros(TASK_ROWS)
+        self._orientation_rows = (
+            ("base", self._task[6:9], self._target[6:9], float(sqrt_w[6])),
+            ("torso", self._task[9:12], self._target[9:12], float(sqrt_w[9])),
         )
-        qp.H[nv:, nv:] = np.diag(reg)  # constant: the cost never couples q̈ and λ otherwise
-        self._hessian_qq = np.zeros((nv, nv))
+        self._swing_rows_of = tuple(
+            (self._task[12 + 6 * k : 18 + 6 * k], self._target[12 + 6 * k : 18 + 6 * k])
+            for k in range(2)
+        )
+        self._swing_scale = float(sqrt_w[12])
+        self._swinging = [False, False]  # feet whose swing rows are filled
         upper = np.zeros(self.na, dtype=bool) if upper_body is None else np.asarray(upper_body)
         self.posture_weights = np.where(upper, cfg.upper_body_posture_weight, cfg.posture_weight)
+        self._posture_kp = cfg.posture_kp * self.posture_weights
+        self._posture_kd = cfg.posture_kd * self.posture_weights
+        self._posture_work = (np.zeros(self.na), np.zeros(self.na))
         self._regularisation = np.full(nv, cfg.acceleration_regularisation)
         self._regularisation[6:] += self.posture_weights
         self.com_acceleration_target = np.zeros(3)  # [m/s²] of the last build
@@ -259,18 +241,35 @@ class WholeBodyController:
         # last tick's swing feed-forward (linear acceleration [m/s²], yaw acceleration [rad/s²])
         # per foot, None when the foot was not swinging
         self._last_swing_feedforward: list[tuple[np.ndarray, float] | None] = [None, None]
+        self._hold_terms: tuple[float, float, float, float] | None = None  # (ω, h, ω sinh, cosh−1)
+        self._heading_key: tuple[float, float] | None = None
+        self._heading = np.eye(3)
         self.torques = np.zeros(self.na)
         self._in_contact = np.zeros(2, dtype=bool)
-        self._structure: list[bool | None] = [None, None]  # contact state the rows are set for
 
     @property
     def in_contact(self) -> np.ndarray:
         """(2,) bool: the soles (left, right) that the last build treated as contacts."""
         return self._in_contact
 
+    @property
+    def qp(self):
+        """The QP of the support of the last build (or of double support before any)."""
+        return (self._support or self._support_qp(SIDES)).qp
+
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         """Evaluate the model at the measured state (Pinocchio q (nq,), v (nv,))."""
         self.terms.update(q, v)
+
+    def _support_qp(self, support: tuple[str, ...]) -> SupportQp:
+        qp = self._supports.get(support)
+        if qp is None:
+            cfg = self.config
+            qp = SupportQp(
+                support, self.nv, self._cone, self._wrench_regularisation, cfg.solver, cfg.qp
+            )
+            self._supports[support] = qp
+        return qp
 
     def build(
         self,
@@ -282,163 +281,207 @@ class WholeBodyController:
     ) -> None:
         """Fill the QP for the commanded CoP ``cop`` (2,) [m], LIPM ``com_height`` [m], ω [1/s],
         torques held for ``hold`` [s], with :attr:`external_force` at the CoM."""
-        t, cfg, qp = self.terms, self.config, self.qp
+        t, cfg = self.terms, self.config
         feet = (contacts.left, contacts.right)
+        left_on, right_on = bool(feet[0].in_contact), bool(feet[1].in_contact)
         in_contact = self._in_contact
-        in_contact[:] = (feet[0].in_contact, feet[1].in_contact)
-        n_support = int(in_contact.sum())
+        in_contact[0], in_contact[1] = left_on, right_on
+        support = ("left", "right") if left_on and right_on else ("left",) if left_on else ()
+        if right_on and not left_on:
+            support = ("right",)
+        sqp = self._support = self._support_qp(support)
         ground = 0.0  # [m] mean height of the support soles
-        if n_support:
-            ground = sum(f.position[2] for f in feet if f.in_contact) / n_support
+        if support:
+            ground = sum(float(f.position[2]) for f in feet if f.in_contact) / len(support)
 
         # Dynamics: unactuated rows as equalities, actuated rows inside the torque limits.
-        np.copyto(self._base_q, t.inertia[:6])
-        np.negative(t.bias[:6], out=self._base_b)
-        np.copyto(self._torque_q, t.inertia[6:])
-        np.subtract(self.torque_min, t.bias[6:], out=self._torque_l)
-        np.subtract(self.torque_max, t.bias[6:], out=self._torque_u)
+        inertia, bias = t.inertia, t.bias
+        np.copyto(sqp.base_q, inertia[:6])
+        np.negative(bias[:6], out=sqp.base_b)
+        np.copyto(sqp.torque_q, inertia[6:])
+        np.subtract(self.torque_min, bias[6:], out=sqp.torque_l)
+        np.subtract(self.torque_max, bias[6:], out=sqp.torque_u)
         force = self.external_force
-        if force.any():  # M_u q̈ + h_u = Σ J_u,kᵀ λ_k + f̂ on the free flyer
+        fx, fy, fz = force.tolist()
+        if fx or fy or fz:  # M_u q̈ + h_u = Σ J_u,kᵀ λ_k + f̂ on the free flyer
             external = self._external_generalised
             t.base_force(force, t.com, external)
-            self._base_b += external
-        for k, side in enumerate(SIDES):
-            foot, frame, blocks = feet[k], t.frames[side], self._feet[k]
+            sqp.base_b += external
+        weight = self.weight * (1.0 + cfg.ramp_margin) / WRENCH_SCALE
+        for blocks in sqp.contacts:
+            foot = feet[0] if blocks.side == "left" else feet[1]
+            frame = t.sole(blocks.side)
             J = frame.jacobian
             np.multiply(J[:, :6].T, -WRENCH_SCALE, out=blocks.base_wrench)
             np.multiply(J[:, 6:].T, -WRENCH_SCALE, out=blocks.torque_wrench)
-            if self._structure[k] != bool(foot.in_contact):
-                self._set_structure(k, bool(foot.in_contact))
-            if foot.in_contact:
-                np.copyto(blocks.rows_q, J)
-                rows_b = blocks.rows_b
-                np.multiply(frame.velocity, -cfg.contact_kd, out=rows_b)
-                rows_b -= frame.drift
-                f_max = max(foot.weight, 0.0) * self.weight * (1.0 + cfg.ramp_margin)
-                f_min = min(max(cfg.min_normal_force * foot.weight, foot.min_force), f_max)
-                blocks.cone_l[0] = f_min / WRENCH_SCALE
-                blocks.cone_u[0] = f_max / WRENCH_SCALE
-                self._last_swing_feedforward[k] = None
-            else:
-                self._swing_rows(k, foot, blocks)
-
-        # Tasks, as rows T q̈ = target (weights applied below).
-        T, y = self._task, self._target
-        np.multiply(t.centroidal_map[:3], 1.0 / t.mass, out=T[0:3])
-        acc = self.com_acceleration_target
-        com, com_velocity = t.com, t.com_velocity
-        for axis in (0, 1):
-            acc[axis] = lipm_mean_acceleration(
-                com[axis], com_velocity[axis], cop[axis], omega, hold
+            np.copyto(blocks.rows_q, J)
+            rows_b = blocks.rows_b
+            np.multiply(frame.velocity, -cfg.contact_kd, out=rows_b)
+            rows_b -= frame.drift
+            f_max = max(foot.weight, 0.0) * weight
+            f_min = min(
+                max(cfg.min_normal_force * foot.weight, foot.min_force) / WRENCH_SCALE, f_max
             )
-            acc[axis] += force[axis] / t.mass
-        acc[2] = cfg.com_height_kp * (com_height + ground - com[2])
-        acc[2] -= cfg.com_height_kd * com_velocity[2]
-        np.multiply(t.centroidal_drift[:3], -1.0 / t.mass, out=y[0:3])
-        y[0:3] += acc
-        np.copyto(T[3:6], t.centroidal_map[3:])
-        np.multiply(t.centroidal_momentum[3:], -cfg.angular_momentum_kd, out=y[3:6])
-        y[3:6] -= t.centroidal_drift[3:]
-        heading = yaw_rotation(mean_yaw((feet[0].yaw, feet[1].yaw)))
-        for start, name in ((6, "base"), (9, "torso")):
-            orientation = t.orientations.get(name)
+            blocks.force_bounds[0][0] = f_min
+            blocks.force_bounds[1][0] = f_max
+        for k in range(2):
+            if in_contact[k]:
+                self._last_swing_feedforward[k] = None
+                if self._swinging[k]:
+                    task, target = self._swing_rows_of[k]
+                    task.fill(0.0)
+                    target.fill(0.0)
+                    self._swinging[k] = False
+            else:
+                self._swing_rows(k, feet[k])
+
+        # Tasks, as rows T q̈ = target with the √weights folded in.
+        T, y = self._task, self._target
+        np.multiply(t.centroidal_map[:3], self._com_row_scale, out=T[0:3])
+        acc = self.com_acceleration_target
+        cx, cy, cz = t.com.tolist()
+        vx, vy, vz = t.com_velocity.tolist()
+        px, py = float(cop[0]), float(cop[1])
+        mass = t.mass
+        if hold > 0.0:
+            a_x = self._hold_acceleration(cx - px, vx, omega, hold)
+            a_y = self._hold_acceleration(cy - py, vy, omega, hold)
+        else:
+            a_x, a_y = omega * omega * (cx - px), omega * omega * (cy - py)
+        a_x += fx / mass
+        a_y += fy / mass
+        a_z = cfg.com_height_kp * (com_height + ground - cz) - cfg.com_height_kd * vz
+        acc[0], acc[1], acc[2] = a_x, a_y, a_z
+        dx, dy, dz, lx, ly, lz = t.centroidal_drift.tolist()
+        hx, hy, hz = t.centroidal_momentum[3:].tolist()
+        w = self._sqrt_w
+        kd = cfg.angular_momentum_kd
+        y[0:6] = (
+            w[0] * (a_x - dx / mass),
+            w[1] * (a_y - dy / mass),
+            w[2] * (a_z - dz / mass),
+            w[3] * (-kd * hx - lx),
+            w[4] * (-kd * hy - ly),
+            w[5] * (-kd * hz - lz),
+        )
+        np.multiply(t.centroidal_map[3:], self._momentum_row_scale, out=T[3:6])
+        heading = self._heading_of(feet[0].yaw, feet[1].yaw)
+        for name, rows, target, scale in self._orientation_rows:
+            orientation = t.orientation(name)
             if orientation is None:
                 continue
-            np.copyto(T[start : start + 3], orientation.jacobian)
-            y[start : start + 3] = (
-                cfg.orientation_kp * rotation_error(orientation.rotation, heading)
-                - cfg.orientation_kd * orientation.angular_velocity
-                - orientation.drift
-            )
-        T *= self._sqrt_w[:, None]
-        y *= self._sqrt_w
+            np.multiply(orientation.jacobian, scale, out=rows)
+            error = rotation_error(orientation.rotation, heading)
+            error *= cfg.orientation_kp * scale
+            error -= (cfg.orientation_kd * scale) * orientation.angular_velocity
+            error -= scale * orientation.drift
+            target[:] = error
 
-        nv, Hqq = self.nv, self._hessian_qq
-        np.matmul(T.T, T, out=Hqq)
-        Hqq.flat[:: nv + 1] += self._regularisation
-        qp.H[:nv, :nv] = Hqq
-        g = qp.g[:nv]
-        np.matmul(T.T, y, out=g)
+        nv = self.nv
+        np.matmul(T.T, T, out=sqp.hessian_q)
+        sqp.hessian_diagonal += self._regularisation
+        g = sqp.gradient_q
+        np.matmul(y, T, out=g)
+        # posture PD on the joints, weighted: g_a −= w ⊙ (K_p (q* ⊖ q) − K_d v_a)
+        posture, work = self._posture_work
+        t.posture_error(self.stand_q, out=posture)
+        posture *= self._posture_kp
+        np.multiply(t.v[6:], self._posture_kd, out=work)
+        posture -= work
+        g[6:nv] += posture
         np.negative(g, out=g)
-        posture_acc = cfg.posture_kp * t.posture_error(self.stand_q) - cfg.posture_kd * t.v[6:]
-        posture_acc *= self.posture_weights
-        g[6:] -= posture_acc
-        self._joint_limit_bounds()
+        self._joint_limit_bounds(sqp)
 
-    def _joint_limit_bounds(self) -> None:
+    def _hold_acceleration(self, offset: float, velocity: float, omega: float, hold: float):
+        """:func:`lipm_mean_acceleration` with its hyperbolic terms computed once per (ω, h)."""
+        terms = self._hold_terms
+        if terms is None or terms[0] != omega or terms[1] != hold:
+            wh = omega * hold
+            terms = self._hold_terms = (omega, hold, omega * math.sinh(wh), math.cosh(wh) - 1.0)
+        return (terms[2] * offset + terms[3] * velocity) / hold
+
+    def _heading_of(self, left_yaw: float, right_yaw: float) -> np.ndarray:
+        """Rotation of the feet's mean heading (recomputed when a yaw changes)."""
+        key = (float(left_yaw), float(right_yaw))
+        if key != self._heading_key:
+            self._heading = yaw_rotation(mean_yaw(key))
+            self._heading_key = key
+        return self._heading
+
+    def _joint_limit_bounds(self, sqp: SupportQp) -> None:
         """q̈ bounds keeping q + v h + ½ q̈ h² inside [q_min, q_max] (h = joint_limit_horizon)."""
         h = self.config.joint_limit_horizon
         q, v = self.terms.q[7:], self.terms.v[6:]
-        lo, hi, work = self._limit_l, self._limit_u, self._limit_work
+        lo, hi, work = sqp.limit_l, sqp.limit_u, self._limit_work
         np.multiply(v, h, out=work)
         work += q  # q + v h
-        np.subtract(self.joint_min, work, out=lo)
-        np.subtract(self.joint_max, work, out=hi)
-        lo *= 2.0 / h**2
-        hi *= 2.0 / h**2
+        work *= self._limit_scale
+        np.subtract(self._scaled_min, work, out=lo)
+        np.subtract(self._scaled_max, work, out=hi)
         np.minimum(lo, hi, out=lo)  # beyond a limit already: the bound pulls back, stays feasible
-        lo[~self._limited] = -NO_BOUND
-        hi[~self._limited] = NO_BOUND
+        if not self._all_limited:
+            lo[~self._limited] = -NO_BOUND
+            hi[~self._limited] = NO_BOUND
 
-    def _set_structure(self, k: int, in_contact: bool) -> None:
-        """Rows of foot k for a contact (sole acceleration, active cone) or a swing (λ_k = 0)."""
-        blocks = self._feet[k]
-        blocks.rows_wrench.fill(0.0)
-        if in_contact:
-            blocks.cone_l[1:] = -NO_BOUND
-            blocks.cone_u[1:] = 0.0
-            blocks.task.fill(0.0)
-            blocks.target.fill(0.0)
-        else:
-            blocks.rows_q.fill(0.0)
-            blocks.rows_wrench[:, WRENCH * k : WRENCH * (k + 1)] = np.eye(WRENCH)
-            blocks.rows_b.fill(0.0)
-            blocks.cone_l.fill(-1.0)  # slack: λ_k = 0 by the equality rows
-            blocks.cone_u.fill(1.0)
-        self._structure[k] = in_contact
-
-    def _swing_rows(self, k: int, foot: FootTarget, blocks: _FootBlocks) -> None:
+    def _swing_rows(self, k: int, foot: FootTarget) -> None:
         """Swing-foot task: feed-forward acceleration + PD on the sole's position and yaw."""
         cfg, side = self.config, SIDES[k]
+        task, target = self._swing_rows_of[k]
         J, velocity, drift = self.terms.swing_terms(side)
-        frame = self.terms.frames[side]
+        rotation, position = self.terms.sole_pose(side)
         acceleration, yaw_acceleration = foot.acceleration, foot.yaw_acceleration
         last = self._last_swing_feedforward[k]
         self._last_swing_feedforward[k] = (acceleration.copy(), yaw_acceleration)
+        ax, ay, az = acceleration.tolist()
         if last is not None:  # zero-order hold compensation (WbcConfig.swing_feedforward_lead)
             lead = cfg.swing_feedforward_lead
-            acceleration = acceleration + lead * (acceleration - last[0])
+            lx, ly, lz = last[0].tolist()
+            ax, ay, az = ax + lead * (ax - lx), ay + lead * (ay - ly), az + lead * (az - lz)
             yaw_acceleration = yaw_acceleration + lead * (yaw_acceleration - last[1])
-        position = foot.position
-        np.copyto(blocks.task, J)
-        y = blocks.target
-        y[:3] = (
-            acceleration
-            + cfg.swing_kp * (position - frame.position)
-            + cfg.swing_kd * (foot.velocity - velocity[:3])
-            - drift[:3]
+        scale = self._swing_scale
+        np.multiply(J, scale, out=task)
+        self._swinging[k] = True
+        kp, kd = cfg.swing_kp, cfg.swing_kd
+        tx, ty, tz = foot.position.tolist()
+        sx, sy, sz = position.tolist()
+        ux, uy, uz = foot.velocity.tolist()
+        vx, vy, vz, wx, wy, wz = velocity.tolist()
+        dx, dy, dz, ex, ey, ez = drift.tolist()
+        rx, ry, rz = rotation_error(rotation, yaw_rotation(foot.yaw)).tolist()
+        target[:] = (
+            scale * (ax + kp * (tx - sx) + kd * (ux - vx) - dx),
+            scale * (ay + kp * (ty - sy) + kd * (uy - vy) - dy),
+            scale * (az + kp * (tz - sz) + kd * (uz - vz) - dz),
+            scale * (kp * rx - (kd * wx + ex)),
+            scale * (kp * ry - (kd * wy + ey)),
+            scale * (kp * rz - (kd * wz + ez) + yaw_acceleration + kd * foot.yaw_rate),
         )
-        y[3:] = cfg.swing_kp * rotation_error(frame.rotation, yaw_rotation(foot.yaw))
-        y[3:] -= cfg.swing_kd * velocity[3:] + drift[3:]
-        y[5] += yaw_acceleration + cfg.swing_kd * foot.yaw_rate
 
     def solve(self) -> WbcSolution:
         """Solve the built QP (raises :class:`~humanoid_rmpc.errors.SolverError`) → torques."""
-        self.qp.solve()
+        sqp, solved = self._support, self._solved
+        initial = None
+        if solved is not None and solved is not sqp:  # a new support: start from the last one
+            initial = sqp.initial_guess(self.nv, solved, solved.x)
+        self._solved = None
+        x = sqp.qp.solve(initial) if initial is not None else sqp.qp.solve()
+        sqp.x[:] = x
+        self._solved = sqp
         return self.solution()
 
     def solution(self) -> WbcSolution:
         """The last solve's accelerations, wrenches and the torques of the actuated rows."""
-        x = self.qp.solution
+        sqp = self._support
+        x = sqp.qp.solution
         nv = self.nv
-        qdd = x[:nv].copy()
-        wrenches = x[nv:].reshape(2, WRENCH) * WRENCH_SCALE
-        wrenches[~self._in_contact] = 0.0  # zero to the solver's tolerance: make it exact
+        wrenches = np.zeros((2, WRENCH))
+        for blocks in sqp.contacts:
+            np.multiply(x[blocks.variables], WRENCH_SCALE, out=wrenches[SIDES.index(blocks.side)])
         # τ = M_a q̈ + h_a − Σ J_a,kᵀ λ_k: the torque rows of C applied to x, plus h_a
         tau = self.torques
-        np.matmul(self._torque_rows, x, out=tau)
+        np.matmul(sqp.torque_rows, x, out=tau)
         tau += self.terms.bias[6:]
-        return WbcSolution(qdd, wrenches, tau.copy(), self.qp.iterations)
+        return WbcSolution(x[:nv].copy(), wrenches, tau.copy(), sqp.qp.iterations)
 
     def compute(
         self,

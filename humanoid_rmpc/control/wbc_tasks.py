@@ -3,24 +3,35 @@
 :class:`RobotTerms` evaluates, for a state (q, v) in Pinocchio's conventions, everything the QP of
 :mod:`humanoid_rmpc.control.wbc` needs: the joint-space inertia M and the bias forces h of
 M q̈ + h = Sᵀτ + Σ Jᵀλ, the centroidal momentum matrix A_g with its drift Ȧ_g v, the sole, base
-and torso Jacobians with their drifts J̇ v, and the CoM. One :meth:`RobotTerms.update` per control
-tick, in this order: ``computeAllTerms`` (kinematics with q̈ = 0, M, h, joint Jacobians, CoM,
-``ccrba``), ``computeCentroidalMomentumTimeVariation`` on the same pass (drift of h_g), frame
-placements.
+and torso Jacobians with their drifts J̇ v, and the CoM. :meth:`RobotTerms.update` runs the
+whole-body algorithms once per state: ``computeAllTerms`` (kinematics with q̈ = 0, M, h, joint
+Jacobians, CoM, ``ccrba``), ``computeCentroidalMomentumTimeVariation`` on the same pass (drift of
+h_g), frame placements. The frame terms are then read from that pass when first asked for, and
+only those asked for: a sole in contact needs its LOCAL terms, a swinging sole its world-aligned
+ones, never both (each read once per state).
 
 Frames and velocities: a sole's Jacobian and drift are LOCAL (the contact wrench is expressed in
-the sole frame at the sole centre); orientation and swing-foot tasks rotate them to the world.
+the sole frame at the sole centre); orientation and swing-foot tasks use world-aligned terms. An
+orientation frame on the free-flyer's own body needs no Pinocchio call: its world angular
+Jacobian is R on the base's angular columns, its angular velocity R v_ω and its drift zero.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator, Mapping
 
 import numpy as np
 import pinocchio as pin
 
 LOCAL = pin.ReferenceFrame.LOCAL
 WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+# joints whose configuration difference is the plain difference of coordinates (Pinocchio's
+# difference for them is q₁ − q₀): one-dof revolute and prismatic joints with bounds
+_LINEAR_JOINTS = {f"JointModel{kind}{axis}" for kind in ("R", "P") for axis in ("X", "Y", "Z")} | {
+    "JointModelRevoluteUnaligned",
+    "JointModelPrismaticUnaligned",
+}
 
 
 def find_frame(model: pin.Model, name: str) -> int:
@@ -80,11 +91,28 @@ class OrientationTerms:
         self.drift = np.zeros(3)  # [rad/s²] world, at q̈ = 0
 
 
+class _Soles(Mapping):
+    """``RobotTerms.frames``: side → :class:`FrameTerms`, read from the current pass on access."""
+
+    def __init__(self, terms: RobotTerms) -> None:
+        self._terms = terms
+
+    def __getitem__(self, side: str) -> FrameTerms:
+        return self._terms.sole(side)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._terms.sides)
+
+    def __len__(self) -> int:
+        return len(self._terms.sides)
+
+
 class RobotTerms:
     """Model terms of the current state, refreshed by :meth:`update`.
 
     ``inertia``, ``centroidal_map``, ``centroidal_drift``, ``centroidal_momentum`` and ``com`` are
-    views of Pinocchio's data (no copy per tick): they change at the next :meth:`update`.
+    views of Pinocchio's data (no copy per tick): they change at the next :meth:`update`, and so
+    do the arrays of the frame terms.
     """
 
     def __init__(
@@ -100,15 +128,27 @@ class RobotTerms:
         self.nv = model.nv
         self.mass = float(pin.computeTotalMass(model))  # [kg]
         self.sides = ("left", "right")
-        self._sole_ids = tuple((side, int(sole_frame_ids[side])) for side in self.sides)
+        self._sole_ids = {side: int(sole_frame_ids[side]) for side in self.sides}
         self._orientation_ids = [("base", int(base_frame_id))]
         if torso_frame_id is not None:
             self._orientation_ids.append(("torso", int(torso_frame_id)))
-        self.frames: dict[str, FrameTerms] = {side: FrameTerms(self.nv) for side in self.sides}
+        self.frames: Mapping[str, FrameTerms] = _Soles(self)
+        self._soles = {side: FrameTerms(self.nv) for side in self.sides}
         self.orientations = {name: OrientationTerms(self.nv) for name, _ in self._orientation_ids}
+        # orientation frames on the free flyer's own body (joint 1)
+        free_flyer = model.njoints > 1 and model.joints[1].shortname() == "JointModelFreeFlyer"
+        self._on_base = {
+            name
+            for name, fid in self._orientation_ids
+            if free_flyer and model.frames[fid].parentJoint == 1
+        }
+        base_v = model.joints[1].idx_v if self._on_base else 0
+        self._base_angular = slice(base_v + 3, base_v + 6)  # the free flyer's ω in v
         self.joint_damping = (
             np.zeros(self.nv) if joint_damping is None else np.asarray(joint_damping, float).copy()
         )
+        names = {model.joints[j].shortname() for j in range(2, model.njoints)}
+        self._linear_posture = model.nq == self.nv + 1 and names <= _LINEAR_JOINTS
         self.q = pin.neutral(model)
         self.v = np.zeros(self.nv)
         pin.computeAllTerms(model, data, self.q, self.v)
@@ -119,6 +159,7 @@ class RobotTerms:
         self.centroidal_momentum = np.zeros(6)  # h_g = [m ċ, L] [kg·m/s, kg·m²/s]
         self.com = data.com[0]  # [m]
         self.com_velocity = np.zeros(3)  # [m/s]
+        self._fresh: set[str] = set()  # soles and orientations read since the last update
         self.update(self.q, self.v)
 
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
@@ -134,22 +175,46 @@ class RobotTerms:
         self.centroidal_drift[:] = data.dhg.vector
         self.centroidal_momentum[:] = data.hg.vector
         np.multiply(self.centroidal_momentum[:3], 1.0 / self.mass, out=self.com_velocity)
-        frame_jacobian, frame_velocity = pin.getFrameJacobian, pin.getFrameVelocity
-        frame_acceleration = pin.getFrameAcceleration
-        for side, fid in self._sole_ids:
-            frame = self.frames[side]
+        self._fresh.clear()
+
+    def sole(self, side: str) -> FrameTerms:
+        """The LOCAL terms of a sole at the current state (read from Pinocchio once per state)."""
+        frame = self._soles[side]
+        if side not in self._fresh:
+            model, data, fid = self.model, self.data, self._sole_ids[side]
             placement = data.oMf[fid]
             frame.rotation = placement.rotation
             frame.position = placement.translation
-            frame.jacobian = frame_jacobian(model, data, fid, LOCAL)
-            frame.velocity = frame_velocity(model, data, fid, LOCAL).vector
-            frame.drift = frame_acceleration(model, data, fid, LOCAL).vector
-        for name, fid in self._orientation_ids:
-            orientation = self.orientations[name]
-            orientation.rotation = data.oMf[fid].rotation
-            orientation.jacobian = frame_jacobian(model, data, fid, WORLD_ALIGNED)[3:]
-            orientation.angular_velocity = frame_velocity(model, data, fid, WORLD_ALIGNED).angular
-            orientation.drift = frame_acceleration(model, data, fid, WORLD_ALIGNED).angular
+            frame.jacobian = pin.getFrameJacobian(model, data, fid, LOCAL)
+            frame.velocity = pin.getFrameVelocity(model, data, fid, LOCAL).vector
+            frame.drift = pin.getFrameAcceleration(model, data, fid, LOCAL).vector
+            self._fresh.add(side)
+        return frame
+
+    def sole_pose(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """(rotation (3, 3), position (3,) [m]) of a sole in the world."""
+        placement = self.data.oMf[self._sole_ids[side]]
+        return placement.rotation, placement.translation
+
+    def orientation(self, name: str) -> OrientationTerms | None:
+        """The world-aligned angular terms of the ``base`` or ``torso`` frame (None: no torso)."""
+        terms = self.orientations.get(name)
+        if terms is None or name in self._fresh:
+            return terms
+        model, data = self.model, self.data
+        fid = dict(self._orientation_ids)[name]
+        terms.rotation = data.oMf[fid].rotation
+        if name in self._on_base:  # a frame of the free flyer's body: ω = R_joint v_ω
+            joint_rotation = data.oMi[1].rotation
+            terms.jacobian[:, self._base_angular] = joint_rotation
+            terms.angular_velocity = joint_rotation @ self.v[self._base_angular]
+            terms.drift.fill(0.0)  # the free flyer's bias acceleration is zero
+        else:
+            terms.jacobian = pin.getFrameJacobian(model, data, fid, WORLD_ALIGNED)[3:]
+            terms.angular_velocity = pin.getFrameVelocity(model, data, fid, WORLD_ALIGNED).angular
+            terms.drift = pin.getFrameAcceleration(model, data, fid, WORLD_ALIGNED).angular
+        self._fresh.add(name)
+        return terms
 
     def base_force(self, force: np.ndarray, point: np.ndarray, out: np.ndarray) -> None:
         """Generalised force (6,) on the free flyer of a world ``force`` [N] applied to the base
@@ -157,21 +222,26 @@ class RobotTerms:
         base origin), Pinocchio's LOCAL convention."""
         placement = self.data.oMi[1]
         R = placement.rotation
-        local_force = R.T @ force
-        arm = R.T @ (point - placement.translation)
-        out[:3] = local_force
-        out[3:] = np.cross(arm, local_force)
+        fx, fy, fz = (R.T @ force).tolist()
+        rx, ry, rz = (R.T @ (point - placement.translation)).tolist()
+        out[:] = (fx, fy, fz, ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx)
 
     def swing_terms(self, side: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """World-aligned (J (6, nv), velocity (6,), classical drift (6,)) of a sole (linear 1st)."""
         model, data = self.model, self.data
-        fid = dict(self._sole_ids)[side]
+        fid = self._sole_ids[side]
         return (
             pin.getFrameJacobian(model, data, fid, WORLD_ALIGNED),
             pin.getFrameVelocity(model, data, fid, WORLD_ALIGNED).vector,
             pin.getFrameClassicalAcceleration(model, data, fid, WORLD_ALIGNED).vector,
         )
 
-    def posture_error(self, q_target: np.ndarray) -> np.ndarray:
+    def posture_error(self, q_target: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """q_target ⊖ q on the actuated joints (nv − 6,) [rad]."""
-        return pin.difference(self.model, self.q, q_target)[6:]
+        if self._linear_posture:  # Pinocchio's difference of these joints is q_target − q
+            return np.subtract(q_target[7:], self.q[7:], out=out)
+        error = pin.difference(self.model, self.q, q_target)[6:]
+        if out is None:
+            return error
+        out[:] = error
+        return out
