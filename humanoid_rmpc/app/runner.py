@@ -83,9 +83,12 @@ def _state(m: Measurement) -> np.ndarray:
 
 
 class _Loop:
-    """One run's mutable state; ``run`` below is the only entry point."""
+    """One run's mutable state; ``run`` below is the only entry point.
 
-    def __init__(self, setup: ControllerSetup, plant: Plant) -> None:
+    The per-tick log is written into arrays allocated once for the whole run (a row per tick,
+    the plant's own record included), trimmed to the ticks that ran by :meth:`log`."""
+
+    def __init__(self, setup: ControllerSetup, plant: Plant, n_ticks: int = 0) -> None:
         s = setup.scenario
         self.setup, self.plant = setup, plant
         self.tau = s.timing.tau
@@ -98,73 +101,90 @@ class _Loop:
             self.tau,
             s.timing.mpc_period,
         )
-        self.blocks: list[dict[str, np.ndarray]] = []
         self.failure: str | None = None  # the plant's, when its simulation failed
+        keys = (*RECORDED, "cop_reference", "desired_cop", "phase")
+        self._rows = {key: np.zeros((n_ticks, *TICK_SERIES[key])) for key in keys}
+        self._rows["phase"] = np.zeros(n_ticks, dtype=int)
+        self._extras: dict[str, np.ndarray] = {}  # the plant's record, allocated on first use
+        self._n_ticks = n_ticks
+        self._done = 0  # ticks logged
 
     def tick_by_tick(self, x: np.ndarray, first: int, last: int, phase: int):
         """Step the plant one tick at a time; returns (x, fell, fall_time)."""
         setup, tracker, omega = self.setup, self.tracker, self.setup.omega
         support = setup.plan.phases[phase].polygon
-        rows = {key: [] for key in TICK_SERIES}
+        com_height = setup.scenario.robot.com_height
+        rows, extras = self._rows, self._extras
+        times, coms, velocities = rows["time"], rows["com"], rows["com_velocity"]
+        commands, pushes, cops, references = (
+            rows["cop_command"],
+            rows["push"],
+            rows["cop"],
+            rows["reference"],
+        )
         record = getattr(self.plant, "tick_record", None)
+        contact_targets, force, step = (
+            setup.plan.contact_targets,
+            self.schedule.force,
+            self.plant.step,
+        )
         measurement = None
         for k in range(first, last):
             t = k * self.tau
             cop = tracker.cop(x)
+            reference = tracker.reference
             command = TickCommand(
                 cop=cop,
                 cop_reference=tracker.cop_reference.copy(),
-                com_reference=tracker.reference[:, 0].copy(),
-                com_velocity_reference=tracker.reference[:, 1].copy(),
-                com_height=setup.scenario.robot.com_height,
+                com_reference=reference[:, 0].copy(),
+                com_velocity_reference=reference[:, 1].copy(),
+                com_height=com_height,
                 omega=omega,
-                contacts=setup.plan.contact_targets(t),
+                contacts=contact_targets(t),
                 support=support,
             )
-            push = self.schedule.force(k)
-            reference = tracker.reference.copy()
-            measurement = self.plant.step(command, push)
+            push = force(k)
+            references[k] = reference
+            measurement = step(command, push)
             if measurement.failure is not None:  # the tick's outcome is unknown: not logged
                 self.failure = measurement.failure
                 break
-            rows["reference"].append(reference)
-            rows["time"].append(t)
-            rows["com"].append(x[:, 0].copy())
-            rows["com_velocity"].append(x[:, 1].copy())
-            rows["cop_command"].append(cop)
-            rows["push"].append(push)
+            times[k] = t
+            coms[k] = x[:, 0]
+            velocities[k] = x[:, 1]
+            commands[k] = cop
+            pushes[k] = push
             applied = measurement.cop
-            rows["cop"].append(applied if applied is not None else np.full(2, np.nan))
+            cops[k] = applied if applied is not None else np.nan
             if record is not None:
                 for key, value in record().items():
-                    rows.setdefault(key, []).append(value)
+                    column = extras.get(key)
+                    if column is None:
+                        value = np.asarray(value)
+                        column = extras[key] = np.zeros((self._n_ticks, *value.shape), value.dtype)
+                    column[k] = value
+            self._done = k + 1
             tracker.advance()
             x = _state(measurement)
             if measurement.fell:
                 break
-        if rows["time"]:
-            self._finish_block(rows, phase)
+        if self._done > first:
+            self._finish_block(first, self._done, phase)
         fell = measurement is not None and measurement.fell and self.failure is None
         return x, fell, measurement.time if fell else None
 
-    def _finish_block(self, rows: dict, phase: int) -> None:
-        """The period's recorded series, with what the derived series need (``run_log``)."""
-        block = {key: np.asarray(value) for key, value in rows.items() if len(value)}
-        n = len(block["time"])
-        block["cop_reference"] = np.tile(self.tracker.cop_reference, (n, 1))
-        block["desired_cop"] = np.tile(self.setup.plan.desired_cop(block["time"][0]), (n, 1))
-        block["phase"] = np.full(n, phase)
-        self.blocks.append(block)
+    def _finish_block(self, first: int, last: int, phase: int) -> None:
+        """The period's per-period series, with what the derived series need (``run_log``)."""
+        rows = self._rows
+        rows["cop_reference"][first:last] = self.tracker.cop_reference
+        rows["desired_cop"][first:last] = self.setup.plan.desired_cop(rows["time"][first])
+        rows["phase"][first:last] = phase
 
     def log(self) -> dict[str, np.ndarray]:
-        keys = (*RECORDED, "cop_reference", "desired_cop", "phase")
-        out = {}
-        for key in keys:
-            parts = [b[key] for b in self.blocks]
-            out[key] = np.concatenate(parts) if parts else np.zeros((0, *TICK_SERIES[key]))
-        extras = {key for b in self.blocks for key in b} - set(keys)
-        for key in sorted(extras):
-            out[key] = np.concatenate([b[key] for b in self.blocks if key in b])
+        n = self._done
+        out = {key: value[:n].copy() for key, value in self._rows.items()}
+        for key in sorted(self._extras):
+            out[key] = self._extras[key][:n].copy()
         return complete_log(self.setup, out)
 
 
@@ -181,7 +201,7 @@ def run(
     keeps each period's MPC problem data (for benchmarks and solver tests).
     """
     plant = plant if plant is not None else make_plant(setup)
-    loop = _Loop(setup, plant)
+    loop = _Loop(setup, plant, round(setup.scenario.duration / setup.scenario.timing.tau))
     mpc = build_mpc(setup)
     x = _state(plant.measure())
     start = time.perf_counter()

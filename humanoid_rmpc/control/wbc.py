@@ -257,6 +257,11 @@ class WholeBodyController:
         """The QP of the support of the last build (or of double support before any)."""
         return (self._support or self._support_qp(SIDES)).qp
 
+    @property
+    def retries(self) -> int:
+        """Failed solves redone from scratch, all supports' QPs together."""
+        return sum(support.qp.retries for support in self._supports.values())
+
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         """Evaluate the model at the measured state (Pinocchio q (nq,), v (nv,))."""
         self.terms.update(q, v)

@@ -32,16 +32,29 @@ class ExternalForceObserver:
         self._rows = slice(root_dof, root_dof + 3)
         self._inertial = np.zeros(mj_model.nv)
         self.force = np.zeros(3)  # [N] the last estimate
+        self._data: mujoco.MjData | None = None
+        self._views: tuple[np.ndarray, ...] = ()
 
     def update(self, mj_data: mujoco.MjData) -> np.ndarray:
         """The external force during the step just taken [N] (a view, valid until the next call)."""
-        d, rows = mj_data, self._rows
-        mujoco.mj_mulM(self.model, d, self._inertial, d.qacc)
+        if mj_data is not self._data:  # an MjData keeps its buffers: its row views, once
+            rows = self._rows
+            self._data = mj_data
+            self._views = (
+                mj_data.qacc,
+                self._inertial[rows],
+                mj_data.qfrc_bias[rows],
+                mj_data.qfrc_constraint[rows],
+                mj_data.qfrc_passive[rows],
+                mj_data.qfrc_actuator[rows],
+            )
+        qacc, inertial, bias, constraint, passive, actuator = self._views
+        mujoco.mj_mulM(self.model, mj_data, self._inertial, qacc)
         f = self.force
-        np.add(self._inertial[rows], d.qfrc_bias[rows], out=f)
-        f -= d.qfrc_constraint[rows]
-        f -= d.qfrc_passive[rows]
-        f -= d.qfrc_actuator[rows]
+        np.add(inertial, bias, out=f)
+        f -= constraint
+        f -= passive
+        f -= actuator
         return f
 
     def reset(self) -> None:

@@ -54,6 +54,7 @@ from humanoid_rmpc.plan.contacts import SIDES, ContactTargets, standing_foot
 from humanoid_rmpc.robot.contact import ContactMeasurement, measured_cop
 from humanoid_rmpc.robot.external_force import ExternalForceObserver
 from humanoid_rmpc.robot.model import RobotModel
+from humanoid_rmpc.robot.state import StateExchange
 from humanoid_rmpc.sim.blow_up import BlowUpWatch
 from humanoid_rmpc.sim.plant import Measurement, TickCommand
 
@@ -137,10 +138,16 @@ class HumanoidPlant:
         self._root_body = int(robot.mj_model.body(robot.base_body_name).id)
         self._base_qadr = 0  # the free joint's position comes first in qpos
         self._torques = np.zeros(robot.nu)  # [N·m] actuated-dof order
+        self._torque_max = np.asarray(robot.torque_limits, dtype=float).copy()  # [N·m]
+        self._torque_min = -self._torque_max
+        self.state = StateExchange(robot, self.data)
         self.contact: ContactMeasurement | None = None  # of the last MuJoCo step
         self.observer = ExternalForceObserver(m)
         self._push = np.zeros(3)
         self._zero3 = np.zeros(3)
+        # MjData keeps its buffers for its lifetime: the views the inner loop uses, taken once
+        self._qfrc_applied = self.data.qfrc_applied
+        self._push_point = self.data.subtree_com[self._root_body]
         self._fell = False
         self.blow_up = BlowUpWatch(self.data)  # .failure: what MuJoCo reported, if it blew up
         self.reset(robot.stand_qpos if initial_qpos is None else initial_qpos)
@@ -179,29 +186,34 @@ class HumanoidPlant:
 
     def step(self, command: TickCommand, push_force: np.ndarray) -> Measurement:
         """Solve the whole-body QP; hold its torques for τ, ``push_force`` (2,) [N] at the CoM."""
-        m, d = self.model, self.data
-        self._apply_torques(command, self.substeps * self.dt)
-        self._push[:2] = push_force  # [N]
-        pushed = bool(np.any(self._push[:2]))
+        m, d, dt, substeps = self.model, self.data, self.dt, self.substeps
+        self._apply_torques(command, substeps * dt)
+        push_x, push_y = float(push_force[0]), float(push_force[1])  # [N]
+        self._push[0], self._push[1] = push_x, push_y
+        pushed = push_x != 0.0 or push_y != 0.0
         landing = self._landing(command.contacts)
-        start = self.stats.ticks * self.substeps * self.dt  # [s] (d.time resets on a blow-up)
-        for j in range(self.substeps):
+        start = self.stats.ticks * substeps * dt  # [s] (d.time resets on a blow-up)
+        observer, estimate = self.observer, self.wbc.external_force
+        threshold = self.config.resolve_force_change
+        step, check = mujoco.mj_step, self.blow_up.check
+        for j in range(substeps):
             if pushed:
                 self.apply_push()
-            mujoco.mj_step(m, d)
-            if self.blow_up.check(start + (j + 1) * self.dt):
+            step(m, d)
+            if check(start + (j + 1) * dt):
                 break  # the state is no longer the model's: no observer update, no re-solve
-            force = self.observer.update(d)
-            left = self.substeps - 1 - j
+            fx, fy, fz = observer.update(d).tolist()
+            left = substeps - 1 - j
             if not left:
                 break
-            changed = np.abs(force - self.wbc.external_force).max()
+            ex, ey, ez = estimate.tolist()
+            changed = max(abs(fx - ex), abs(fy - ey), abs(fz - ez))
             touched = landing and self._touched(command.contacts)
-            if changed > self.config.resolve_force_change or touched:
-                self._resolve(command, left * self.dt)
+            if changed > threshold or touched:
+                self._resolve(command, left * dt)
                 landing = landing and not touched
         if pushed:
-            d.qfrc_applied[:] = 0.0
+            self._qfrc_applied.fill(0.0)
         self.stats.ticks += 1
         if self.blow_up.failure is not None:
             self._measurement = replace(self._measurement, failure=self.blow_up.failure)
@@ -211,25 +223,19 @@ class HumanoidPlant:
 
     def apply_push(self) -> None:
         """qfrc_applied ← the generalised force of the push at the current whole-body CoM."""
-        d = self.data
-        d.qfrc_applied[:] = 0.0
+        qfrc = self._qfrc_applied
+        qfrc.fill(0.0)
         mujoco.mj_applyFT(
-            self.model,
-            d,
-            self._push,
-            self._zero3,
-            d.subtree_com[self._root_body],
-            self._root_body,
-            d.qfrc_applied,
+            self.model, self.data, self._push, self._zero3, self._push_point, self._root_body, qfrc
         )
 
     def _landing(self, contacts: ContactTargets) -> bool:
         """Whether a swing sole is coming down within ``landing_height`` of the floor."""
         landing_height = self.wbc.config.landing_height
-        return any(
-            not foot.in_contact and foot.velocity[2] < 0.0 and foot.position[2] < landing_height
-            for foot in (contacts.left, contacts.right)
-        )
+        for foot in (contacts.left, contacts.right):
+            if not foot.in_contact and foot.velocity[2] < 0.0 and foot.position[2] < landing_height:
+                return True
+        return False
 
     def _touched(self, contacts: ContactTargets) -> bool:
         """Whether a landing sole not yet held has just met the floor (this MuJoCo step)."""
@@ -245,8 +251,7 @@ class HumanoidPlant:
 
     def _resolve(self, command: TickCommand, hold: float) -> None:
         """Solve the QP again from the state of this MuJoCo step, torques held for ``hold``."""
-        d = self.data
-        self.wbc.update(self.robot.q_from_mj(d.qpos), self.robot.v_from_mj(d.qpos, d.qvel))
+        self.wbc.update(*self.state.read())
         self._apply_torques(command, hold)
         self.stats.resolves += 1
 
@@ -275,7 +280,7 @@ class HumanoidPlant:
 
     def _apply_torques(self, command: TickCommand, hold: float) -> None:
         """Torques of the QP for ``command``, to be held for ``hold`` [s]."""
-        retries = self.wbc.qp.retries
+        retries = self.wbc.retries
         contacts = self._held_touchdowns(command.contacts)
         self.wbc.external_force[:] = self.observer.force
         try:
@@ -297,22 +302,16 @@ class HumanoidPlant:
             self.last_solution = sol
             self.stats.qp_iterations += sol.iterations
             self.stats.max_qp_iterations = max(self.stats.max_qp_iterations, sol.iterations)
-            np.clip(
-                sol.joint_torques,
-                -self.robot.torque_limits,
-                self.robot.torque_limits,
-                out=self._torques,
-            )
-        self.stats.qp_retries += self.wbc.qp.retries - retries
-        self.data.ctrl[:] = self.robot.ctrl_from_joint_torques(self._torques)
+            np.minimum(sol.joint_torques, self._torque_max, out=self._torques)
+            np.maximum(self._torques, self._torque_min, out=self._torques)
+        self.stats.qp_retries += self.wbc.retries - retries
+        self.state.write_torques(self._torques)
 
     # ---- measurement -------------------------------------------------------------------------
 
     def _read(self) -> Measurement:
         d = self.data
-        q = self.robot.q_from_mj(d.qpos)
-        v = self.robot.v_from_mj(d.qpos, d.qvel)
-        self.wbc.update(q, v)
+        self.wbc.update(*self.state.read())
         self.contact = measured_cop(self.model, d, self.robot)
         low = d.qpos[self._base_qadr + 2] < self.config.fall_base_height
         self._fell = self._fell or low or self.contact.other_contact

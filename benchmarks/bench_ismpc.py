@@ -1,0 +1,101 @@
+"""The full loop side by side with IS-MPC (DIAG-Robotics-Lab/ismpc), interleaved on one core.
+
+Usage: python benchmarks/bench_ismpc.py PATH_TO_ISMPC [--seconds S] [--rounds R]
+
+PATH_TO_ISMPC is a checkout of https://github.com/DIAG-Robotics-Lab/ismpc (fetching it is the
+user's step: ``git clone https://github.com/DIAG-Robotics-Lab/ismpc``; its dependencies — numpy,
+pin, mujoco, proxsuite, piqp, matplotlib — are this project's too). Both are walking humanoids
+on the same Python stack (MuJoCo, Pinocchio, ProxSuite): IS-MPC's HRP-4 walks its own footstep
+plan with MuJoCo at its model's 10 ms step, one MPC and one inverse-dynamics QP per step; this
+project's `walk_forward` runs MuJoCo at 1 kHz, the whole-body QP every τ = 5 ms and RCL-MPC every
+T = 0.1 s. Each round runs both for S simulated seconds (default 8), each in a fresh process, one
+after the other, and the script prints the real-time factors (simulated / wall time of the loop
+alone, setup excluded) of every round, their medians and the ratio of the medians. IS-MPC is
+driven headless by its own controller class (``sim_mujoco.Hrp4Controller``: ``control()`` then
+``mujoco.mj_step``, as its viewer loop does), its printed timings silenced.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ISMPC_DRIVER = """
+import contextlib, io, json, os, sys, time
+os.environ["MPLBACKEND"] = "Agg"
+sys.path.insert(0, os.getcwd())
+import mujoco
+import sim_mujoco
+with contextlib.redirect_stdout(io.StringIO()):
+    node = sim_mujoco.Hrp4Controller()
+    dt = node.params["world_time_step"]
+    steps = int(round(float(sys.argv[1]) / dt))
+    start = time.perf_counter()
+    for _ in range(steps):
+        node.control()
+        mujoco.mj_step(node.model, node.data)
+    wall = time.perf_counter() - start
+print(json.dumps({"simulated": steps * dt, "wall": wall, "base_height": float(node.data.qpos[2])}))
+"""
+
+OURS_DRIVER = """
+import json, sys
+from humanoid_rmpc import api
+run = api.simulate(api.load("walk_forward", duration=float(sys.argv[1]), scheme="rcl"))
+s = run.summary
+print(json.dumps({"simulated": s["duration_s"], "wall": s["wall_s"], "ok": s["completed"]}))
+"""
+
+
+def measure(driver: str, seconds: float, cwd: Path | None) -> dict:
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    out = subprocess.run(
+        [sys.executable, "-c", driver, str(seconds)],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    result = json.loads(out.stdout.strip().splitlines()[-1])
+    result["rtf"] = result["simulated"] / result["wall"]
+    return result
+
+
+def median(values: list[float]) -> float:
+    ordered = sorted(values)
+    mid = len(ordered) // 2
+    return ordered[mid] if len(ordered) % 2 else 0.5 * (ordered[mid - 1] + ordered[mid])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("ismpc", type=Path, help="a checkout of DIAG-Robotics-Lab/ismpc")
+    parser.add_argument("--seconds", type=float, default=8.0, help="simulated time per run [s]")
+    parser.add_argument("--rounds", type=int, default=5)
+    args = parser.parse_args()
+    if not (args.ismpc / "sim_mujoco.py").is_file():
+        parser.error(f"{args.ismpc} is not an ismpc checkout (no sim_mujoco.py)")
+    ours, theirs = [], []
+    for k in range(args.rounds):
+        a = measure(OURS_DRIVER, args.seconds, None)
+        b = measure(ISMPC_DRIVER, args.seconds, args.ismpc)
+        ours.append(a["rtf"])
+        theirs.append(b["rtf"])
+        print(
+            f"round {k + 1}: humanoid_rmpc walk_forward {a['rtf']:.2f}x real time "
+            f"(completed: {a['ok']}), ismpc {b['rtf']:.2f}x (base at {b['base_height']:.2f} m)",
+            flush=True,
+        )
+    print(
+        f"median real-time factor: humanoid_rmpc {median(ours):.2f}x, ismpc {median(theirs):.2f}x, "
+        f"ratio {median(ours) / median(theirs):.2f}"
+    )
+
+
+if __name__ == "__main__":
+    main()
