@@ -79,7 +79,9 @@ def make_plant(setup: ControllerSetup) -> Plant:
 
 
 def _state(m: Measurement) -> np.ndarray:
-    return np.column_stack([m.com[:2], m.com_velocity[:2]])
+    """x = [[c_x, ċ_x], [c_y, ċ_y]] of a measurement."""
+    (cx, cy), (vx, vy) = m.com[:2].tolist(), m.com_velocity[:2].tolist()
+    return np.array([[cx, vx], [cy, vy]])
 
 
 class _Loop:

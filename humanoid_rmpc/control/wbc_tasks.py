@@ -110,9 +110,10 @@ class _Soles(Mapping):
 class RobotTerms:
     """Model terms of the current state, refreshed by :meth:`update`.
 
-    ``inertia``, ``centroidal_map``, ``centroidal_drift``, ``centroidal_momentum`` and ``com`` are
-    views of Pinocchio's data (no copy per tick): they change at the next :meth:`update`, and so
-    do the arrays of the frame terms.
+    ``inertia``, ``centroidal_map``, ``centroidal_drift``, ``centroidal_momentum``, ``com`` and
+    the frames' poses are views of Pinocchio's data (Pinocchio's Python bindings return references
+    into its data, taken once here: reading one costs a microsecond of binding per access): they
+    change at the next :meth:`update`, and so do the arrays of the frame terms.
     """
 
     def __init__(
@@ -152,13 +153,26 @@ class RobotTerms:
         self.q = pin.neutral(model)
         self.v = np.zeros(self.nv)
         pin.computeAllTerms(model, data, self.q, self.v)
+        pin.computeCentroidalMomentumTimeVariation(model, data)
         self.inertia = data.M  # M [kg, kg·m, kg·m²], full symmetric
         self.bias = np.zeros(self.nv)  # h = C(q, v) v + g(q) + D v [N, N·m]
         self.centroidal_map = data.Ag  # A_g (6, nv), linear rows first
-        self.centroidal_drift = np.zeros(6)  # Ȧ_g v [N, N·m]
-        self.centroidal_momentum = np.zeros(6)  # h_g = [m ċ, L] [kg·m/s, kg·m²/s]
+        self.centroidal_drift = data.dhg.vector  # Ȧ_g v [N, N·m]
+        self.centroidal_momentum = data.hg.vector  # h_g = [m ċ, L] [kg·m/s, kg·m²/s]
         self.com = data.com[0]  # [m]
         self.com_velocity = np.zeros(3)  # [m/s]
+        self._nle = data.nle
+        self._linear_momentum = self.centroidal_momentum[:3]
+        placements = data.oMf
+        self._sole_poses = {
+            side: (placements[fid].rotation, placements[fid].translation)
+            for side, fid in self._sole_ids.items()
+        }
+        self._orientation_rotations = {
+            name: placements[fid].rotation for name, fid in self._orientation_ids
+        }
+        root = data.oMi[1] if model.njoints > 1 else data.oMi[0]
+        self._root_pose = (root.rotation, root.translation)
         self._fresh: set[str] = set()  # soles and orientations read since the last update
         self.update(self.q, self.v)
 
@@ -171,10 +185,8 @@ class RobotTerms:
         pin.computeCentroidalMomentumTimeVariation(model, data)
         pin.updateFramePlacements(model, data)
         np.multiply(self.joint_damping, self.v, out=self.bias)
-        self.bias += data.nle
-        self.centroidal_drift[:] = data.dhg.vector
-        self.centroidal_momentum[:] = data.hg.vector
-        np.multiply(self.centroidal_momentum[:3], 1.0 / self.mass, out=self.com_velocity)
+        self.bias += self._nle
+        np.multiply(self._linear_momentum, 1.0 / self.mass, out=self.com_velocity)
         self._fresh.clear()
 
     def sole(self, side: str) -> FrameTerms:
@@ -182,9 +194,7 @@ class RobotTerms:
         frame = self._soles[side]
         if side not in self._fresh:
             model, data, fid = self.model, self.data, self._sole_ids[side]
-            placement = data.oMf[fid]
-            frame.rotation = placement.rotation
-            frame.position = placement.translation
+            frame.rotation, frame.position = self._sole_poses[side]
             frame.jacobian = pin.getFrameJacobian(model, data, fid, LOCAL)
             frame.velocity = pin.getFrameVelocity(model, data, fid, LOCAL).vector
             frame.drift = pin.getFrameAcceleration(model, data, fid, LOCAL).vector
@@ -192,9 +202,8 @@ class RobotTerms:
         return frame
 
     def sole_pose(self, side: str) -> tuple[np.ndarray, np.ndarray]:
-        """(rotation (3, 3), position (3,) [m]) of a sole in the world."""
-        placement = self.data.oMf[self._sole_ids[side]]
-        return placement.rotation, placement.translation
+        """(rotation (3, 3), position (3,) [m]) of a sole in the world (views, see the class)."""
+        return self._sole_poses[side]
 
     def orientation(self, name: str) -> OrientationTerms | None:
         """The world-aligned angular terms of the ``base`` or ``torso`` frame (None: no torso)."""
@@ -203,9 +212,9 @@ class RobotTerms:
             return terms
         model, data = self.model, self.data
         fid = dict(self._orientation_ids)[name]
-        terms.rotation = data.oMf[fid].rotation
+        terms.rotation = self._orientation_rotations[name]
         if name in self._on_base:  # a frame of the free flyer's body: ω = R_joint v_ω
-            joint_rotation = data.oMi[1].rotation
+            joint_rotation = self._root_pose[0]
             terms.jacobian[:, self._base_angular] = joint_rotation
             terms.angular_velocity = joint_rotation @ self.v[self._base_angular]
             terms.drift.fill(0.0)  # the free flyer's bias acceleration is zero
@@ -220,10 +229,22 @@ class RobotTerms:
         """Generalised force (6,) on the free flyer of a world ``force`` [N] applied to the base
         body at the world ``point`` [m] (the joints get none): [Rᵀf, r × Rᵀf] with r = Rᵀ(point −
         base origin), Pinocchio's LOCAL convention."""
-        placement = self.data.oMi[1]
-        R = placement.rotation
-        fx, fy, fz = (R.T @ force).tolist()
-        rx, ry, rz = (R.T @ (point - placement.translation)).tolist()
+        rotation, origin = self._root_pose
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation.tolist()
+        gx, gy, gz = force.tolist()
+        ox, oy, oz = origin.tolist()
+        px, py, pz = point.tolist()
+        px, py, pz = px - ox, py - oy, pz - oz
+        fx, fy, fz = (
+            r00 * gx + r10 * gy + r20 * gz,
+            r01 * gx + r11 * gy + r21 * gz,
+            r02 * gx + r12 * gy + r22 * gz,
+        )  # Rᵀ f
+        rx, ry, rz = (
+            r00 * px + r10 * py + r20 * pz,
+            r01 * px + r11 * py + r21 * pz,
+            r02 * px + r12 * py + r22 * pz,
+        )  # Rᵀ (point − origin)
         out[:] = (fx, fy, fz, ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx)
 
     def swing_terms(self, side: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -68,8 +68,8 @@ def measured_cop(
     com = mj_data.subtree_com[robot.root_body_id]
     cx, cy, cz = com.tolist()
     wrenches = mj_data.cfrc_ext
-    applied = mj_data.xfrc_applied[robot.foot_body_ids]  # [f, τ] at each body's CoM
-    if applied.any():  # cfrc_ext includes them: keep the contacts' share only
+    if mj_data.xfrc_applied.any():  # cfrc_ext includes them: keep the contacts' share only
+        applied = mj_data.xfrc_applied[robot.foot_body_ids]  # [f, τ] at each body's CoM
         wrenches = wrenches.copy()
         arm = mj_data.xipos[robot.foot_body_ids] - com
         wrenches[robot.foot_body_ids, :3] -= applied[:, 3:] + np.cross(arm, applied[:, :3])
