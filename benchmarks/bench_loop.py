@@ -1,19 +1,26 @@
 """The full closed loop on the humanoid: MuJoCo at 1 kHz, whole-body QP at τ, RCL-MPC at T.
 
-Usage: python benchmarks/bench_loop.py [SCENARIO.toml ...]
+Usage: python benchmarks/bench_loop.py [SCENARIO.toml ...] [--rounds R] [--seconds S]
+                                       [--solver proxsuite|daqp]
 
-Prints, per scenario, the real-time factor of the whole loop and the per-tick costs [µs]
-(median / p99) of the MPC solve (per period), the whole-body QP (build + solve + torques) and the
-whole plant tick (QP + 5 MuJoCo steps + measurement). One core (OMP_NUM_THREADS=1).
+Prints, per scenario, the median over R rounds (default 3) of the real-time factor of the whole
+loop (simulated time / wall time of the run, setup excluded) and the per-tick costs [µs] (median /
+p99, of the last round) of the MPC solve (per period), the whole-body QP (build + solve +
+torques) and the whole plant tick (QP + 5 MuJoCo steps + measurement). ``--seconds`` shortens
+the runs; ``--solver`` picks the whole-body QP solver. One core (OMP_NUM_THREADS=1). To compare
+with another checkout, run this script from each, alternately, in one session.
 """
 
 from __future__ import annotations
 
+import argparse
 import os
-import sys
+from dataclasses import replace
 from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
 
 from humanoid_rmpc.app.controller import build_setup  # noqa: E402
 from humanoid_rmpc.app.runner import run  # noqa: E402
@@ -29,18 +36,49 @@ def stat(summary: dict, key: str) -> str:
     return f"{s['median']:>7.0f} /{s['p99']:>6.0f}"
 
 
-def main(paths: list[str]) -> None:
-    paths = [Path(p) for p in paths] or [SCENARIOS / name for name in DEFAULT]
+def solver_plant(setup, solver: str):
+    """The scenario's humanoid plant with the whole-body QP solved by ``solver``."""
+    from humanoid_rmpc.sim import humanoid_setup
+
+    make = humanoid_setup.RecordedHumanoidPlant.__init__
+
+    def init(self, robot, config=None, initial_qpos=None):
+        config = replace(config, wbc=replace(config.wbc, solver=solver))
+        make(self, robot, config, initial_qpos)
+
+    humanoid_setup.RecordedHumanoidPlant.__init__ = init
+    try:
+        return humanoid_setup.make_humanoid_plant(setup)
+    finally:
+        humanoid_setup.RecordedHumanoidPlant.__init__ = make
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenarios", nargs="*", type=Path)
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--seconds", type=float, default=None, help="shorten each run [s]")
+    parser.add_argument("--solver", default="proxsuite", choices=("proxsuite", "daqp"))
+    args = parser.parse_args()
+    paths = args.scenarios or [SCENARIOS / name for name in DEFAULT]
     print(f"{'scenario':26}{'sim [s]':>8}{'RTF':>7}{'MPC µs':>16}{'WBC QP µs':>16}{'tick µs':>16}")
     for path in paths:
-        summary = summarize(run(build_setup(load_scenario(path).with_overrides(scheme="rcl"))))
-
+        scenario = load_scenario(path).with_overrides(scheme="rcl")
+        if args.seconds is not None:
+            scenario = replace(scenario, duration=args.seconds)
+        setup = build_setup(scenario)
+        factors = []
+        for _ in range(args.rounds):
+            plant = solver_plant(setup, args.solver) if args.solver != "proxsuite" else None
+            summary = summarize(run(setup, plant))
+            factors.append(summary["realtime_factor"])
         print(
             f"{summary['scenario']:26}{summary['duration_s']:>8.1f}"
-            f"{summary['realtime_factor']:>7.1f}{stat(summary, 'mpc_solve_us'):>16}"
-            f"{stat(summary, 'wbc_solve_us'):>16}{stat(summary, 'plant_tick_us'):>16}"
+            f"{np.median(factors):>7.1f}{stat(summary, 'mpc_solve_us'):>16}"
+            f"{stat(summary, 'wbc_solve_us'):>16}{stat(summary, 'plant_tick_us'):>16}",
+            flush=True,
         )
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    main()

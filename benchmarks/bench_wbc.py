@@ -3,7 +3,7 @@
 Runs the standing robot with a CoM reference swaying ±3 cm laterally (so the QP's active set and
 the contact forces change), closing the loop with the dead-beat tracking law at τ = 5 ms. Prints
 medians and 90th percentiles in µs per tick and the real-time factor of the whole plant loop on
-one core. Usage: ``python benchmarks/bench_wbc.py [seconds]``.
+one core. Usage: ``python benchmarks/bench_wbc.py [seconds] [proxsuite|daqp]``.
 """
 
 from __future__ import annotations
@@ -14,10 +14,11 @@ import time
 import mujoco
 import numpy as np
 
+from humanoid_rmpc.control.wbc import WbcConfig
 from humanoid_rmpc.plan.contacts import ContactTargets, standing_foot
 from humanoid_rmpc.robot.contact import measured_cop
 from humanoid_rmpc.robot.model import load_robot
-from humanoid_rmpc.sim.humanoid_plant import HumanoidPlant
+from humanoid_rmpc.sim.humanoid_plant import HumanoidPlant, HumanoidPlantConfig
 from humanoid_rmpc.sim.plant import TickCommand
 from humanoid_rmpc.theory.invariant import deadbeat_gain
 from humanoid_rmpc.theory.lipm import GRAVITY
@@ -42,9 +43,9 @@ def tick_command(meas, centre, contacts) -> TickCommand:
     return TickCommand(cop, p_ref, c, cd, COM_HEIGHT, OMEGA, contacts)
 
 
-def main(seconds: float = 10.0) -> None:
+def main(seconds: float = 10.0, solver: str = "proxsuite") -> None:
     robot = load_robot()
-    plant = HumanoidPlant(robot)
+    plant = HumanoidPlant(robot, HumanoidPlantConfig(wbc=WbcConfig(solver=solver)))
     d, m = plant.data, plant.model
     feet = {s: d.site_xpos[robot.sole_site_ids[s]].copy() for s in ("left", "right")}
     centre = 0.5 * (feet["left"][:2] + feet["right"][:2])
@@ -55,7 +56,7 @@ def main(seconds: float = 10.0) -> None:
         "state conversion",
         "model update (Pinocchio)",
         "QP build",
-        "QP solve (ProxSuite)",
+        f"QP solve ({solver})",
         "torques + ctrl",
         "MuJoCo steps (5 x 1 ms)",
         "measured CoP",
@@ -73,13 +74,12 @@ def main(seconds: float = 10.0) -> None:
         wbc.qp.solve()
         t2 = clock()
         sol = wbc.solution()
-        d.ctrl[:] = robot.ctrl_from_joint_torques(sol.joint_torques)
+        plant.state.write_torques(sol.joint_torques)
         t3 = clock()
         for _ in range(plant.substeps):
             mujoco.mj_step(m, d)
         t4 = clock()
-        q = robot.q_from_mj(d.qpos)
-        v = robot.v_from_mj(d.qpos, d.qvel)
+        q, v = plant.state.read()
         t5 = clock()
         wbc.update(q, v)
         t6 = clock()
@@ -95,7 +95,7 @@ def main(seconds: float = 10.0) -> None:
         ):
             cost[name][i] = dt
         cost["WBC tick"][i] = (t6 - t4) + (t3 - t0)
-    print(f"per-tick costs over {ticks} ticks ({seconds:.0f} s simulated), µs:")
+    print(f"per-tick costs over {ticks} ticks ({seconds:.0f} s simulated, {solver}), µs:")
     print(f"  {'':28s} {'median':>8s} {'p90':>8s}")
     for name in names:
         us = cost[name] * 1e6
@@ -119,4 +119,5 @@ def main(seconds: float = 10.0) -> None:
 
 
 if __name__ == "__main__":
-    main(float(sys.argv[1]) if len(sys.argv) > 1 else 10.0)
+    args = sys.argv[1:]
+    main(float(args[0]) if args else 10.0, args[1] if len(args) > 1 else "proxsuite")

@@ -126,8 +126,8 @@ class WbcConfig:
     acceleration_regularisation: float = 1e-4
     force_regularisation: float = 1e-6  # on N²
     moment_regularisation: float = 1e-4  # on (N·m)², keeps each sole's CoP central
-    # the QP solver: "proxsuite" (the default) or "daqp" (dual active set; the same solutions
-    # to the torque resolution, tests/test_wbc_solvers.py, about twice as fast)
+    # the QP solver: "proxsuite" (the default) or "daqp" (dual active set; the same torques to
+    # 1e-3 N·m, tests/test_wbc_solvers.py; its speed: benchmarks/bench_wbc_qp.py)
     solver: str = "proxsuite"
     qp: ProxQpSettings = ProxQpSettings()
 

@@ -50,11 +50,16 @@ class ExternalForceObserver:
             )
         qacc, inertial, bias, constraint, passive, actuator = self._views
         mujoco.mj_mulM(self.model, mj_data, self._inertial, qacc)
+        # three rows: in floats (the same operations, in the same order, as on the arrays)
+        ix, iy, iz = inertial.tolist()
+        bx, by, bz = bias.tolist()
+        cx, cy, cz = constraint.tolist()
+        px, py, pz = passive.tolist()
+        ax, ay, az = actuator.tolist()
         f = self.force
-        np.add(inertial, bias, out=f)
-        f -= constraint
-        f -= passive
-        f -= actuator
+        f[0] = ix + bx - cx - px - ax
+        f[1] = iy + by - cy - py - ay
+        f[2] = iz + bz - cz - pz - az
         return f
 
     def reset(self) -> None:
