@@ -10,7 +10,8 @@ plan with MuJoCo at its model's 10 ms step, one MPC and one inverse-dynamics QP 
 project's `walk_forward` runs MuJoCo at 1 kHz, the whole-body QP every τ = 5 ms and RCL-MPC every
 T = 0.1 s. Each round runs both for S simulated seconds (default 8), each in a fresh process, one
 after the other, and the script prints the real-time factors (simulated / wall time of the loop
-alone, setup excluded) of every round, their medians and the ratio of the medians. IS-MPC is
+alone, setup excluded; and simulated / process CPU time, which a loaded machine inflates less)
+of every round, their medians and the ratio of the medians. IS-MPC is
 driven headless by its own controller class (``sim_mujoco.Hrp4Controller``: ``control()`` then
 ``mujoco.mj_step``, as its viewer loop does), its printed timings silenced.
 """
@@ -34,20 +35,28 @@ with contextlib.redirect_stdout(io.StringIO()):
     node = sim_mujoco.Hrp4Controller()
     dt = node.params["world_time_step"]
     steps = int(round(float(sys.argv[1]) / dt))
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for _ in range(steps):
         node.control()
         mujoco.mj_step(node.model, node.data)
-    wall = time.perf_counter() - start
-print(json.dumps({"simulated": steps * dt, "wall": wall, "base_height": float(node.data.qpos[2])}))
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+height = float(node.data.qpos[2])
+print(json.dumps({"simulated": steps * dt, "wall": wall, "cpu": cpu, "base_height": height}))
 """
 
 OURS_DRIVER = """
-import json, sys
+import json, sys, time
 from humanoid_rmpc import api
-run = api.simulate(api.load("walk_forward", duration=float(sys.argv[1]), scheme="rcl"))
-s = run.summary
-print(json.dumps({"simulated": s["duration_s"], "wall": s["wall_s"], "ok": s["completed"]}))
+from humanoid_rmpc.app.controller import build_setup
+from humanoid_rmpc.app.runner import make_plant, run
+from humanoid_rmpc.app.summary import summarize
+setup = build_setup(api.load("walk_forward", duration=float(sys.argv[1]), scheme="rcl"))
+plant = make_plant(setup)
+cpu = time.process_time()
+s = summarize(run(setup, plant))
+cpu = time.process_time() - cpu
+out = {"simulated": s["duration_s"], "wall": s["wall_s"], "cpu": cpu, "ok": s["completed"]}
+print(json.dumps(out))
 """
 
 
@@ -63,6 +72,7 @@ def measure(driver: str, seconds: float, cwd: Path | None) -> dict:
     )
     result = json.loads(out.stdout.strip().splitlines()[-1])
     result["rtf"] = result["simulated"] / result["wall"]
+    result["cpu_rtf"] = result["simulated"] / result["cpu"]
     return result
 
 
@@ -80,21 +90,24 @@ def main() -> None:
     args = parser.parse_args()
     if not (args.ismpc / "sim_mujoco.py").is_file():
         parser.error(f"{args.ismpc} is not an ismpc checkout (no sim_mujoco.py)")
-    ours, theirs = [], []
+    rows = {"wall": ([], []), "cpu": ([], [])}
     for k in range(args.rounds):
         a = measure(OURS_DRIVER, args.seconds, None)
         b = measure(ISMPC_DRIVER, args.seconds, args.ismpc)
-        ours.append(a["rtf"])
-        theirs.append(b["rtf"])
+        for key, field in (("wall", "rtf"), ("cpu", "cpu_rtf")):
+            rows[key][0].append(a[field])
+            rows[key][1].append(b[field])
         print(
             f"round {k + 1}: humanoid_rmpc walk_forward {a['rtf']:.2f}x real time "
-            f"(completed: {a['ok']}), ismpc {b['rtf']:.2f}x (base at {b['base_height']:.2f} m)",
+            f"({a['cpu_rtf']:.2f}x of CPU time, completed: {a['ok']}), ismpc {b['rtf']:.2f}x "
+            f"({b['cpu_rtf']:.2f}x, base at {b['base_height']:.2f} m)",
             flush=True,
         )
-    print(
-        f"median real-time factor: humanoid_rmpc {median(ours):.2f}x, ismpc {median(theirs):.2f}x, "
-        f"ratio {median(ours) / median(theirs):.2f}"
-    )
+    for key, (ours, theirs) in rows.items():
+        print(
+            f"median real-time factor ({key} time): humanoid_rmpc {median(ours):.2f}x, "
+            f"ismpc {median(theirs):.2f}x, ratio {median(ours) / median(theirs):.2f}"
+        )
 
 
 if __name__ == "__main__":

@@ -4,8 +4,9 @@ Usage: python benchmarks/bench_loop.py [SCENARIO.toml ...] [--rounds R] [--secon
                                        [--solver proxsuite|daqp]
 
 Prints, per scenario, the median over R rounds (default 3) of the real-time factor of the whole
-loop (simulated time / wall time of the run, setup excluded) and the per-tick costs [µs] (median /
-p99, of the last round) of the MPC solve (per period), the whole-body QP (build + solve +
+loop (simulated time / wall time of the run, setup excluded; "CPU": / process CPU time of the
+run, which a loaded machine inflates less) and the per-tick costs [µs] (median / p99, of the last
+round) of the MPC solve (per period), the whole-body QP (build + solve +
 torques) and the whole plant tick (QP + 5 MuJoCo steps + measurement). ``--seconds`` shortens
 the runs; ``--solver`` picks the whole-body QP solver. One core (OMP_NUM_THREADS=1). To compare
 with another checkout, run this script from each, alternately, in one session.
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -23,7 +25,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from humanoid_rmpc.app.controller import build_setup  # noqa: E402
-from humanoid_rmpc.app.runner import run  # noqa: E402
+from humanoid_rmpc.app.runner import make_plant, run  # noqa: E402
 from humanoid_rmpc.app.summary import summarize  # noqa: E402
 from humanoid_rmpc.scenario.schema import load_scenario  # noqa: E402
 
@@ -61,20 +63,28 @@ def main() -> None:
     parser.add_argument("--solver", default="proxsuite", choices=("proxsuite", "daqp"))
     args = parser.parse_args()
     paths = args.scenarios or [SCENARIOS / name for name in DEFAULT]
-    print(f"{'scenario':26}{'sim [s]':>8}{'RTF':>7}{'MPC µs':>16}{'WBC QP µs':>16}{'tick µs':>16}")
+    print(
+        f"{'scenario':26}{'sim [s]':>8}{'RTF':>7}{'CPU':>7}"
+        f"{'MPC µs':>16}{'WBC QP µs':>16}{'tick µs':>16}"
+    )
     for path in paths:
         scenario = load_scenario(path).with_overrides(scheme="rcl")
         if args.seconds is not None:
             scenario = replace(scenario, duration=args.seconds)
         setup = build_setup(scenario)
-        factors = []
+        factors, cpu = [], []
         for _ in range(args.rounds):
             plant = solver_plant(setup, args.solver) if args.solver != "proxsuite" else None
-            summary = summarize(run(setup, plant))
+            plant = plant or make_plant(setup)
+            start = time.process_time()
+            result = run(setup, plant)
+            used = time.process_time() - start
+            summary = summarize(result)
             factors.append(summary["realtime_factor"])
+            cpu.append(summary["duration_s"] / used)
         print(
             f"{summary['scenario']:26}{summary['duration_s']:>8.1f}"
-            f"{np.median(factors):>7.1f}{stat(summary, 'mpc_solve_us'):>16}"
+            f"{np.median(factors):>7.1f}{np.median(cpu):>7.1f}{stat(summary, 'mpc_solve_us'):>16}"
             f"{stat(summary, 'wbc_solve_us'):>16}{stat(summary, 'plant_tick_us'):>16}",
             flush=True,
         )
