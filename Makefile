@@ -26,6 +26,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_mpc.py
 	$(BIN)/python benchmarks/bench_mpc_horizon.py
 	$(BIN)/python benchmarks/bench_wbc.py
+	$(BIN)/python benchmarks/bench_wbc_qp.py
 	$(BIN)/python benchmarks/bench_loop.py
 
 lint: $(STAMP)

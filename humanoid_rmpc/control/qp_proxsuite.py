@@ -16,8 +16,9 @@ them without a copy.
 
 Proximal step ρ. ProxSuite's default ρ = 1e-6 regularises H + ρI for QPs that are only
 convex; the whole-body QP is strictly convex (its regularisation makes H ≥ 1e-4 I), and with
-ρ = 1e-8 the recorded whole-body QPs of `walk_forward` took 2.45 iterations on average instead
-of 3.46, their solutions closer to the exact optimum (``benchmarks/bench_wbc_qp.py``).
+ρ = 1e-8 the recorded whole-body QPs of `walk_forward` took 2.58 iterations on average instead
+of 4.16, their torques within 5e-5 N·m of an exact active-set solution instead of 4.5e-4
+(``benchmarks/bench_wbc_qp.py``).
 
 Absent bounds: a one-sided row gets ``±NO_BOUND``, the value ProxSuite itself stores for a bound
 given as ``None`` (``helpers::infinite_bound = sqrt(DBL_MAX)``), so it is treated exactly like an

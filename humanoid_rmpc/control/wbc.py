@@ -43,12 +43,12 @@ is set when it changes.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from humanoid_rmpc.control.qp_proxsuite import NO_BOUND, ProxQpSettings
+from humanoid_rmpc.control.qp_proxsuite import NO_BOUND
+from humanoid_rmpc.control.wbc_config import WbcConfig
 from humanoid_rmpc.control.wbc_support import (
     CONE_ROWS,
     SOLVERS,
@@ -57,8 +57,9 @@ from humanoid_rmpc.control.wbc_support import (
     SupportQp,
     contact_cone,
 )
+from humanoid_rmpc.control.wbc_swing import SwingTask
 from humanoid_rmpc.control.wbc_tasks import RobotTerms, mean_yaw, rotation_error, yaw_rotation
-from humanoid_rmpc.plan.contacts import SIDES, ContactTargets, FootTarget
+from humanoid_rmpc.plan.contacts import SIDES, ContactTargets
 
 __all__ = [
     "CONE_ROWS",
@@ -73,63 +74,6 @@ __all__ = [
 
 GRAVITY = 9.81  # [m/s²]
 TASK_ROWS = 24  # CoM 3, angular momentum 3, base 3, torso 3, swing 6 + 6
-
-
-@dataclass(frozen=True)
-class WbcConfig:
-    """Gains, weights and contact parameters of the whole-body QP."""
-
-    friction: float = 0.7  # μ, Coulomb friction of the sole on the floor [-]
-    min_normal_force: float = 10.0  # [N] per stance foot at full weight
-    ramp_margin: float = 0.2  # [-] f_z ≤ weight·m·g·(1 + margin)
-    contact_kd: float = 20.0  # [1/s] sole velocity damping in the contact constraint
-    com_height_kp: float = 100.0  # [1/s²]
-    com_height_kd: float = 20.0  # [1/s]
-    angular_momentum_kd: float = 10.0  # [1/s] L̇ = −K_L L
-    orientation_kp: float = 200.0  # [1/s²] base and torso
-    orientation_kd: float = 28.0  # [1/s]
-    # Swing foot: stiff enough to set the sole down within ~0.02 mm of its target (with 900 and
-    # 60 the landing sole hovered 0.05-0.3 mm above the floor and touched down late, hard)
-    swing_kp: float = 6400.0  # [1/s²]
-    swing_kd: float = 160.0  # [1/s]
-    # The torques are held for a tick while the swing target's acceleration keeps changing: its
-    # feed-forward is extrapolated this many ticks ahead from its last two values (zero-order
-    # hold compensation; without it the sole lags its target by ~0.05 mm at touchdown).
-    swing_feedforward_lead: float = 1.0  # [ticks]
-    # A swing sole descending below landing_height is landing: the plant watches for its
-    # touchdown (the plan's target creeps onto the floor, see plan.swing) and holds it there.
-    landing_height: float = 3e-3  # [m]
-    posture_kp: float = 40.0  # [1/s²]
-    posture_kd: float = 12.0  # [1/s]
-    # The centroidal tasks dominate: they are what the LIPM, and so the margins, assume. In CoP
-    # terms an error of 1 mm is ω²·1 mm = 0.012 m/s² of c̈ or m g·1 mm = 0.57 N·m of L̇; these
-    # weights price it at 15 and 32. With c̈ at 1e4 and L̇ at 10 (and base and torso held upright
-    # at 100 and 10) the swing leg's angular momentum went uncompensated: the QP's own CoP was up
-    # to 10 mm off the command while walking (walk_forward); now it is within 0.5 mm, the base
-    # and torso yielding ~1° and the arms swinging to carry the momentum.
-    com_weight: float = 1e5  # on (m/s²)²
-    com_height_weight: float = 1e4
-    angular_momentum_weight: float = 100.0  # on (N·m)²: 1 N·m of L̇ moves the CoP by 1.8 mm
-    yaw_momentum_weight: float = 1.0  # on (N·m)²: L̇_z does not move the CoP
-    base_weight: float = 10.0  # on (rad/s²)²
-    torso_weight: float = 1.0
-    # swing foot: kept stiff against the centroidal tasks (with 1e3 its tracking error at
-    # touchdown grew to 0.02 mm and it met the floor at 10 mm/s)
-    swing_weight: float = 1e4  # on (m/s²)², (rad/s²)²
-    posture_weight: float = 1e-2  # legs: low, or the posture fights the CoM task
-    upper_body_posture_weight: float = 0.1  # arms, head, chest: L̇ ≈ 0 without flailing arms
-    joint_limit_horizon: float = 0.1  # [s] a joint must be able to stop within its range by then
-    # [rad] the QP's joint range is the model's shrunk by this at each end: reaching the model's
-    # limit engages MuJoCo's limit constraint, whose impulse the QP does not know (walk_turn:
-    # a shoulder at its limit put 17 N and 6 mm of CoP error into one tick)
-    joint_limit_margin: float = 0.03
-    acceleration_regularisation: float = 1e-4
-    force_regularisation: float = 1e-6  # on N²
-    moment_regularisation: float = 1e-4  # on (N·m)², keeps each sole's CoP central
-    # the QP solver: "proxsuite" (the default) or "daqp" (dual active set; the same torques to
-    # 1e-3 N·m, tests/test_wbc_solvers.py; its speed: benchmarks/bench_wbc_qp.py)
-    solver: str = "proxsuite"
-    qp: ProxQpSettings = ProxQpSettings()
 
 
 class WbcSolution(NamedTuple):
@@ -222,12 +166,16 @@ class WholeBodyController:
             ("base", self._task[6:9], self._target[6:9], float(sqrt_w[6])),
             ("torso", self._task[9:12], self._target[9:12], float(sqrt_w[9])),
         )
-        self._swing_rows_of = tuple(
-            (self._task[12 + 6 * k : 18 + 6 * k], self._target[12 + 6 * k : 18 + 6 * k])
-            for k in range(2)
+        self._swing = tuple(
+            SwingTask(
+                side,
+                self._task[12 + 6 * k : 18 + 6 * k],
+                self._target[12 + 6 * k : 18 + 6 * k],
+                float(sqrt_w[12]),
+                cfg,
+            )
+            for k, side in enumerate(SIDES)
         )
-        self._swing_scale = float(sqrt_w[12])
-        self._swinging = [False, False]  # feet whose swing rows are filled
         upper = np.zeros(self.na, dtype=bool) if upper_body is None else np.asarray(upper_body)
         self.posture_weights = np.where(upper, cfg.upper_body_posture_weight, cfg.posture_weight)
         self._posture_kp = cfg.posture_kp * self.posture_weights
@@ -238,9 +186,6 @@ class WholeBodyController:
         self.com_acceleration_target = np.zeros(3)  # [m/s²] of the last build
         self.external_force = np.zeros(3)  # [N] f̂ at the CoM, world frame, used by build
         self._external_generalised = np.zeros(6)  # f̂ on the free flyer [N, N·m]
-        # last tick's swing feed-forward (linear acceleration [m/s²], yaw acceleration [rad/s²])
-        # per foot, None when the foot was not swinging
-        self._last_swing_feedforward: list[tuple[np.ndarray, float] | None] = [None, None]
         self._hold_terms: tuple[float, float, float, float] | None = None  # (ω, h, ω sinh, cosh−1)
         self._heading_key: tuple[float, float] | None = None
         self._heading = np.eye(3)
@@ -331,14 +276,9 @@ class WholeBodyController:
             blocks.force_bounds[1][0] = f_max
         for k in range(2):
             if in_contact[k]:
-                self._last_swing_feedforward[k] = None
-                if self._swinging[k]:
-                    task, target = self._swing_rows_of[k]
-                    task.fill(0.0)
-                    target.fill(0.0)
-                    self._swinging[k] = False
+                self._swing[k].stop()
             else:
-                self._swing_rows(k, feet[k])
+                self._swing[k].fill(t, feet[k])
 
         # Tasks, as rows T q̈ = target with the √weights folded in.
         T, y = self._task, self._target
@@ -427,40 +367,6 @@ class WholeBodyController:
         if not self._all_limited:
             lo[~self._limited] = -NO_BOUND
             hi[~self._limited] = NO_BOUND
-
-    def _swing_rows(self, k: int, foot: FootTarget) -> None:
-        """Swing-foot task: feed-forward acceleration + PD on the sole's position and yaw."""
-        cfg, side = self.config, SIDES[k]
-        task, target = self._swing_rows_of[k]
-        J, velocity, drift = self.terms.swing_terms(side)
-        rotation, position = self.terms.sole_pose(side)
-        acceleration, yaw_acceleration = foot.acceleration, foot.yaw_acceleration
-        last = self._last_swing_feedforward[k]
-        self._last_swing_feedforward[k] = (acceleration.copy(), yaw_acceleration)
-        ax, ay, az = acceleration.tolist()
-        if last is not None:  # zero-order hold compensation (WbcConfig.swing_feedforward_lead)
-            lead = cfg.swing_feedforward_lead
-            lx, ly, lz = last[0].tolist()
-            ax, ay, az = ax + lead * (ax - lx), ay + lead * (ay - ly), az + lead * (az - lz)
-            yaw_acceleration = yaw_acceleration + lead * (yaw_acceleration - last[1])
-        scale = self._swing_scale
-        np.multiply(J, scale, out=task)
-        self._swinging[k] = True
-        kp, kd = cfg.swing_kp, cfg.swing_kd
-        tx, ty, tz = foot.position.tolist()
-        sx, sy, sz = position.tolist()
-        ux, uy, uz = foot.velocity.tolist()
-        vx, vy, vz, wx, wy, wz = velocity.tolist()
-        dx, dy, dz, ex, ey, ez = drift.tolist()
-        rx, ry, rz = rotation_error(rotation, yaw_rotation(foot.yaw)).tolist()
-        target[:] = (
-            scale * (ax + kp * (tx - sx) + kd * (ux - vx) - dx),
-            scale * (ay + kp * (ty - sy) + kd * (uy - vy) - dy),
-            scale * (az + kp * (tz - sz) + kd * (uz - vz) - dz),
-            scale * (kp * rx - (kd * wx + ex)),
-            scale * (kp * ry - (kd * wy + ey)),
-            scale * (kp * rz - (kd * wz + ez) + yaw_acceleration + kd * foot.yaw_rate),
-        )
 
     def solve(self) -> WbcSolution:
         """Solve the built QP (raises :class:`~humanoid_rmpc.errors.SolverError`) → torques."""
