@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from humanoid_rmpc.robot.contact import ground_height, measured_cop, sole_corners
+from humanoid_rmpc.robot.contact import ground_height, measured_cop, normal_forces, sole_corners
 from humanoid_rmpc.robot.model import RobotModel, load_robot
 
 DURATION = 5.0  # [s]
@@ -171,3 +171,31 @@ def test_measured_cop_is_the_contact_by_contact_definition() -> None:
     data.qpos[2] = 0.05  # the pelvis inside the floor: a fall
     mujoco.mj_forward(m, data)
     assert measured_cop(m, data, robot).other_contact and contact_by_contact(robot, data)["other"]
+
+
+def test_normal_forces_are_the_measured_feet_forces() -> None:
+    """The feet's vertical forces alone (the touchdown check of every MuJoCo step) equal the
+    contact-by-contact sums on a PD stand rocked from side to side, and defer to the full
+    measurement (None) while a wrench is applied to a body."""
+    robot = load_robot()
+    m = robot.mj_model
+    data = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, data, m.key("stand").id)
+    q_ref = robot.stand_q[robot.actuated_q_indices]
+    kp = KP_PER_TORQUE * robot.torque_limits
+    for step in range(200):
+        q = robot.q_from_mj(data.qpos)
+        v = robot.v_from_mj(data.qpos, data.qvel)
+        tau = (
+            kp * (q_ref - q[robot.actuated_q_indices])
+            - KD_OVER_KP * kp * v[robot.actuated_v_indices]
+        )
+        data.ctrl[:] = robot.ctrl_from_joint_torques(tau)
+        data.qfrc_applied[1] = 80.0 * np.sin(step / 20.0)  # [N] lateral, on the free joint
+        mujoco.mj_step(m, data)
+        forces = normal_forces(m, data, robot)
+        reference = contact_by_contact(robot, data)["sums"]
+        np.testing.assert_allclose(forces, [reference[s][2] for s in ("left", "right")], atol=1e-9)
+    assert abs(forces[0] - forces[1]) > 10.0  # [N] the feet carry different loads
+    data.xfrc_applied[robot.root_body_id] = [10.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    assert normal_forces(m, data, robot) is None

@@ -191,6 +191,7 @@ class WholeBodyController:
         self._heading = np.eye(3)
         self.torques = np.zeros(self.na)
         self._in_contact = np.zeros(2, dtype=bool)
+        self.retries = 0  # failed solves redone from scratch, every support's QP together
 
     @property
     def in_contact(self) -> np.ndarray:
@@ -201,11 +202,6 @@ class WholeBodyController:
     def qp(self):
         """The QP of the support of the last build (or of double support before any)."""
         return (self._support or self._support_qp(SIDES)).qp
-
-    @property
-    def retries(self) -> int:
-        """Failed solves redone from scratch, all supports' QPs together."""
-        return sum(support.qp.retries for support in self._supports.values())
 
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         """Evaluate the model at the measured state (Pinocchio q (nq,), v (nv,))."""
@@ -375,7 +371,11 @@ class WholeBodyController:
         if solved is not None and solved is not sqp:  # a new support: start from the last one
             initial = sqp.initial_guess(self.nv, solved, solved.x)
         self._solved = None
-        x = sqp.qp.solve(initial) if initial is not None else sqp.qp.solve()
+        qp, retries = sqp.qp, sqp.qp.retries
+        try:
+            x = qp.solve(initial) if initial is not None else qp.solve()
+        finally:
+            self.retries += qp.retries - retries  # failed solves redone from scratch, all QPs
         sqp.x[:] = x
         self._solved = sqp
         return self.solution()

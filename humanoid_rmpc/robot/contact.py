@@ -94,6 +94,19 @@ def measured_cop(
     )
 
 
+def normal_forces(
+    mj_model: mujoco.MjModel, mj_data: mujoco.MjData, robot: RobotModel
+) -> tuple[float, float] | None:
+    """The vertical contact force [N] on each foot (left, right), as :func:`measured_cop` sums
+    it, without the CoP; None when a wrench is applied to a body (then use
+    :func:`measured_cop`, which takes it out)."""
+    if mj_data.xfrc_applied.any():
+        return None
+    mujoco.mj_rnePostConstraint(mj_model, mj_data)
+    left, right = (robot.foot_body_weights @ mj_data.cfrc_ext[:, 5]).tolist()
+    return left, right
+
+
 def link_touches(mj_data: mujoco.MjData, robot: RobotModel) -> bool:
     """Whether a robot geom off the feet touches something that is not the robot."""
     geoms = mj_data.contact.geom[: mj_data.ncon]

@@ -51,7 +51,7 @@ from humanoid_rmpc.control.wbc import WbcConfig, WbcSolution, WholeBodyControlle
 from humanoid_rmpc.control.wbc_tasks import RobotTerms, find_frame
 from humanoid_rmpc.errors import ScenarioError, SolverError
 from humanoid_rmpc.plan.contacts import SIDES, ContactTargets, standing_foot
-from humanoid_rmpc.robot.contact import ContactMeasurement, measured_cop
+from humanoid_rmpc.robot.contact import ContactMeasurement, measured_cop, normal_forces
 from humanoid_rmpc.robot.external_force import ExternalForceObserver
 from humanoid_rmpc.robot.model import RobotModel
 from humanoid_rmpc.robot.state import StateExchange
@@ -239,14 +239,16 @@ class HumanoidPlant:
 
     def _touched(self, contacts: ContactTargets) -> bool:
         """Whether a landing sole not yet held has just met the floor (this MuJoCo step)."""
-        contact = measured_cop(self.model, self.data, self.robot)
-        for side in SIDES:
+        forces = normal_forces(self.model, self.data, self.robot)  # the feet's f_z only
+        for k, side in enumerate(SIDES):
             foot = contacts.foot(side)
-            if foot.in_contact or self.wbc.in_contact[SIDES.index(side)]:
+            if foot.in_contact or self.wbc.in_contact[k]:
                 continue
-            if contact.feet[side].force[2] > self.config.touchdown_force:
-                self.contact = contact
-                return True
+            if forces is None or forces[k] > self.config.touchdown_force:
+                contact = measured_cop(self.model, self.data, self.robot)
+                if contact.feet[side].force[2] > self.config.touchdown_force:
+                    self.contact = contact
+                    return True
         return False
 
     def _resolve(self, command: TickCommand, hold: float) -> None:
