@@ -9,7 +9,7 @@ run, which a loaded machine inflates less) and the per-tick costs [µs] (median 
 round) of the MPC solve (per period), the whole-body QP (build + solve +
 torques) and the whole plant tick (QP + 5 MuJoCo steps + measurement). ``--seconds`` shortens
 the runs; ``--solver`` picks the whole-body QP solver. One core (OMP_NUM_THREADS=1). To compare
-with another checkout, run this script from each, alternately, in one session.
+with another checkout, run this script from each, alternately, one right after the other.
 """
 
 from __future__ import annotations
