@@ -64,13 +64,20 @@ class RunResult:
 
 
 def _state(m: Measurement) -> np.ndarray:
-    return np.column_stack([m.com[:2], m.com_velocity[:2]])
+    """x = [[c_x, ċ_x], [c_y, ċ_y]] of a measurement."""
+    (cx, cy), (vx, vy) = m.com[:2].tolist(), m.com_velocity[:2].tolist()
+    return np.array([[cx, vx], [cy, vy]])
 
 
 class _Loop:
-    """One run's mutable state; ``run`` below is the only entry point."""
+    """One run's mutable state; ``run`` below is the only entry point.
 
-    def __init__(self, setup: ControllerSetup, plant: Plant, observer: RunObserver) -> None:
+    The per-tick log is written into arrays allocated once for the whole run (a row per tick,
+    the plant's own record included), trimmed to the ticks that ran by :meth:`log`."""
+
+    def __init__(
+        self, setup: ControllerSetup, plant: Plant, observer: RunObserver, n_ticks: int = 0
+    ) -> None:
         s = setup.scenario
         self.setup, self.plant, self.observer = setup, plant, observer
         self.stopped = False  # the observer asked to stop
@@ -84,78 +91,108 @@ class _Loop:
             self.tau,
             s.timing.mpc_period,
         )
-        self.blocks: list[dict[str, np.ndarray]] = []
         self.failure: str | None = None  # the plant's, when its simulation failed
         self.plan = setup.plan  # contact targets and supports (an adaptive plan changes it)
+        keys = (*RECORDED, "cop_reference", "desired_cop", "phase")
+        self._rows = {key: np.zeros((n_ticks, *TICK_SERIES[key])) for key in keys}
+        self._rows["phase"] = np.zeros(n_ticks, dtype=int)
+        self._extras: dict[str, np.ndarray] = {}  # the plant's record, allocated on first use
+        self._n_ticks = n_ticks
+        self._done = 0  # ticks logged
+        self._block = (0, 0)  # the ticks of the last period that logged any
 
     def tick_by_tick(self, x: np.ndarray, first: int, last: int, phase: int):
         """Step the plant one tick at a time; returns (x, fell, fall_time)."""
-        setup, tracker, omega, plan = self.setup, self.tracker, self.setup.omega, self.plan
-        support = plan.phases[phase].polygon
-        rows = {key: [] for key in TICK_SERIES}
+        setup, tracker, omega, observer = self.setup, self.tracker, self.setup.omega, self.observer
+        support = self.plan.phases[phase].polygon
+        com_height = setup.scenario.robot.com_height
+        rows, extras = self._rows, self._extras
+        times, coms, velocities = rows["time"], rows["com"], rows["com_velocity"]
+        commands, pushes, cops, references = (
+            rows["cop_command"],
+            rows["push"],
+            rows["cop"],
+            rows["reference"],
+        )
         record = getattr(self.plant, "tick_record", None)
+        contact_targets, force, step = (
+            self.plan.contact_targets,
+            self.schedule.force,
+            self.plant.step,
+        )
         measurement = None
         for k in range(first, last):
             t = k * self.tau
             cop = tracker.cop(x)
+            reference = tracker.reference
             command = TickCommand(
                 cop=cop,
                 cop_reference=tracker.cop_reference.copy(),
-                com_reference=tracker.reference[:, 0].copy(),
-                com_velocity_reference=tracker.reference[:, 1].copy(),
-                com_height=setup.scenario.robot.com_height,
+                com_reference=reference[:, 0].copy(),
+                com_velocity_reference=reference[:, 1].copy(),
+                com_height=com_height,
                 omega=omega,
-                contacts=plan.contact_targets(t),
+                contacts=contact_targets(t),
                 support=support,
             )
-            push = self.schedule.force(k)
-            other = self.observer.external_push()  # applied by the simulator itself (see run)
-            reference = tracker.reference.copy()
-            measurement = self.plant.step(command, push)
+            push = force(k)
+            other = observer.external_push()  # applied by the simulator itself (see run)
+            references[k] = reference
+            measurement = step(command, push)
             if measurement.failure is not None:  # the tick's outcome is unknown: not logged
                 self.failure = measurement.failure
                 break
-            rows["reference"].append(reference)
-            rows["time"].append(t)
-            rows["com"].append(x[:, 0].copy())
-            rows["com_velocity"].append(x[:, 1].copy())
-            rows["cop_command"].append(cop)
-            rows["push"].append(push if other is None else push + other)
+            times[k] = t
+            coms[k] = x[:, 0]
+            velocities[k] = x[:, 1]
+            commands[k] = cop
+            pushes[k] = push if other is None else push + other
             applied = measurement.cop
-            rows["cop"].append(applied if applied is not None else np.full(2, np.nan))
+            cops[k] = applied if applied is not None else np.nan
             if record is not None:
                 for key, value in record().items():
-                    rows.setdefault(key, []).append(value)
+                    column = extras.get(key)
+                    if column is None:
+                        value = np.asarray(value)
+                        column = extras[key] = np.zeros((self._n_ticks, *value.shape), value.dtype)
+                    column[k] = value
+            self._done = k + 1
             tracker.advance()
             x = _state(measurement)
             if measurement.fell:
                 break
-            if not self.observer.tick(phase, measurement, rows["push"][-1]):
+            if not observer.tick(phase, measurement, pushes[k]):
                 self.stopped = True
                 break
-        if rows["time"]:
-            self._finish_block(rows, phase)
+        if self._done > first:
+            self._finish_block(first, self._done, phase)
         fell = measurement is not None and measurement.fell and self.failure is None
         return x, fell, measurement.time if fell else None
 
-    def _finish_block(self, rows: dict, phase: int) -> None:
-        """The period's recorded series, with what the derived series need (``run_log``)."""
-        block = {key: np.asarray(value) for key, value in rows.items() if len(value)}
-        n = len(block["time"])
-        block["cop_reference"] = np.tile(self.tracker.cop_reference, (n, 1))
-        block["desired_cop"] = np.tile(self.plan.desired_cop(block["time"][0]), (n, 1))
-        block["phase"] = np.full(n, phase)
-        self.blocks.append(block)
+    def _finish_block(self, first: int, last: int, phase: int) -> None:
+        """The period's per-period series, with what the derived series need (``run_log``)."""
+        rows = self._rows
+        rows["cop_reference"][first:last] = self.tracker.cop_reference
+        rows["desired_cop"][first:last] = self.plan.desired_cop(rows["time"][first])
+        rows["phase"][first:last] = phase
+        self._block = (first, last)
+
+    def period_rows(self, first: int) -> dict[str, np.ndarray] | None:
+        """A copy of the rows of the period that started at tick ``first`` with its derived
+        series (for an observer), or None when that period logged no tick."""
+        start, end = self._block
+        if start != first or end == start:
+            return None
+        out = {key: value[start:end].copy() for key, value in self._rows.items()}
+        for key, value in self._extras.items():
+            out[key] = value[start:end].copy()
+        return complete_log(self.setup, out)
 
     def log(self) -> dict[str, np.ndarray]:
-        keys = (*RECORDED, "cop_reference", "desired_cop", "phase")
-        out = {}
-        for key in keys:
-            parts = [b[key] for b in self.blocks]
-            out[key] = np.concatenate(parts) if parts else np.zeros((0, *TICK_SERIES[key]))
-        extras = {key for b in self.blocks for key in b} - set(keys)
-        for key in sorted(extras):
-            out[key] = np.concatenate([b[key] for b in self.blocks if key in b])
+        n = self._done
+        out = {key: value[:n].copy() for key, value in self._rows.items()}
+        for key in sorted(self._extras):
+            out[key] = self._extras[key][:n].copy()
         return complete_log(self.setup, out)
 
 
@@ -179,7 +216,8 @@ def run(
     """
     plant = plant if plant is not None else make_plant(setup)
     observer = observer if observer is not None else RunObserver()
-    loop = _Loop(setup, plant, observer)
+    n_ticks = round(setup.scenario.duration / setup.scenario.timing.tau)
+    loop = _Loop(setup, plant, observer, n_ticks)
     x = _state(plant.measure())
     start = time.perf_counter()
     adaptation = None
@@ -289,8 +327,8 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
         tracker.reset(solution.initial_reference, solution.cop_reference[0])
         last = min(first + per, n_ticks)
         x, fell, fall_time = loop.tick_by_tick(x, first, last, int(horizons.phases[k]))
-        if loop.blocks and len(loop.blocks) == k + 1 and type(loop.observer) is not RunObserver:
-            rows = complete_log(setup, dict(loop.blocks[-1]))  # a copy with the derived series
+        rows = loop.period_rows(first) if type(loop.observer) is not RunObserver else None
+        if rows is not None:
             loop.observer.period(rows, {key: value[-1] for key, value in mpc_log.items()})
         if progress is not None:
             progress(last, n_ticks)

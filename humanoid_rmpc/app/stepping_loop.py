@@ -17,7 +17,7 @@ import numpy as np
 from humanoid_rmpc.app.controller import ControllerSetup
 from humanoid_rmpc.app.horizon import RunHorizons
 from humanoid_rmpc.app.observer import RunObserver
-from humanoid_rmpc.app.run_log import complete_log, plan_rows
+from humanoid_rmpc.app.run_log import plan_rows
 from humanoid_rmpc.app.stepping import FootstepAdapter
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
 from humanoid_rmpc.errors import SolverError
@@ -94,8 +94,8 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
         tracker.reset(solution.initial_reference, solution.cop_reference[0])
         last = min(first + per, n_ticks)
         x, fell, fall_time = loop.tick_by_tick(x, first, last, adapter.plan.phase_index(t))
-        if loop.blocks and len(loop.blocks) == k + 1 and type(loop.observer) is not RunObserver:
-            rows = complete_log(setup, dict(loop.blocks[-1]))  # a copy with the derived series
+        rows = loop.period_rows(first) if type(loop.observer) is not RunObserver else None
+        if rows is not None:
             loop.observer.period(rows, {key: value[-1] for key, value in mpc_log.items()})
         if progress is not None:
             progress(last, n_ticks)

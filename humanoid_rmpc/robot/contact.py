@@ -70,8 +70,8 @@ def measured_cop(
     com = mj_data.subtree_com[robot.root_body_id]
     cx, cy, cz = com.tolist()
     wrenches = mj_data.cfrc_ext
-    applied = mj_data.xfrc_applied[robot.foot_body_ids]  # [f, τ] at each body's CoM
-    if applied.any():  # cfrc_ext includes them: keep the contacts' share only
+    if mj_data.xfrc_applied.any():  # cfrc_ext includes them: keep the contacts' share only
+        applied = mj_data.xfrc_applied[robot.foot_body_ids]  # [f, τ] at each body's CoM
         wrenches = wrenches.copy()
         arm = mj_data.xipos[robot.foot_body_ids] - com
         wrenches[robot.foot_body_ids, :3] -= applied[:, 3:] + np.cross(arm, applied[:, :3])
@@ -99,6 +99,19 @@ def measured_cop(
     return ContactMeasurement(
         cop=cop, normal_force=fz, feet=feet, other_contact=link_touches(mj_data, robot)
     )
+
+
+def normal_forces(
+    mj_model: mujoco.MjModel, mj_data: mujoco.MjData, robot: RobotModel
+) -> tuple[float, float] | None:
+    """The vertical contact force [N] on each foot (left, right), as :func:`measured_cop` sums
+    it, without the CoP; None when a wrench is applied to a body (then use
+    :func:`measured_cop`, which takes it out)."""
+    if mj_data.xfrc_applied.any():
+        return None
+    mujoco.mj_rnePostConstraint(mj_model, mj_data)
+    left, right = (robot.foot_body_weights @ mj_data.cfrc_ext[:, 5]).tolist()
+    return left, right
 
 
 def link_touches(mj_data: mujoco.MjData, robot: RobotModel) -> bool:
