@@ -10,7 +10,9 @@ per worker thread in flight and each finished row is handed to ``on_row`` at onc
 Failures: a run that raises inside a batch is sent again alone, once, then recorded as an error
 row. When a worker dies the scheduler reschedules its tasks itself; a task that takes down
 ``distributed.scheduler.allowed-failures`` + 1 workers (default 4) fails with ``KilledWorker``:
-its runs are then sent one per task, and a run that fails alone twice is an error row.
+its runs are then sent one per task, and a run that fails alone twice is an error row. A task
+whose result was lost with a worker that died after it finished is not a failure: the scheduler
+computes it again and it is waited for.
 """
 
 from __future__ import annotations
@@ -80,6 +82,9 @@ def run_dask(client, runs: Iterable[RunSpec], record: tuple[str, ...], on_row: O
     pending = as_completed()
     top_up(pending)
     for future in pending:
+        if future.status == "lost":  # its worker died holding the result: Dask recomputes it
+            pending.add(future)
+            continue
         batch = batches.pop(future.key)
         if future.status == "finished":
             for spec, (row, message) in zip(batch, future.result(), strict=True):
