@@ -14,13 +14,16 @@ from humanoid_rmpc.robot.loading import load_robot
 
 def test_within_w_the_adapted_full_body_run_is_the_fixed_run():
     """walk_forward's first 3 s (the first step, random pushes in W): the fixed RCL QP is
-    feasible every period, so the adapted run is the fixed one, tick for tick."""
+    feasible every period, so the adapted run is the fixed one, tick for tick. To round-off:
+    two full-body runs in one process differ by up to ~1e-15 m from the first tick on (the
+    summation order of vectorised reductions follows the arrays' memory alignment), and any
+    different decision of the controller would show as millimetres."""
     fixed = api.simulate(api.load("walk_forward", duration=3.0))
     adapted = api.simulate(api.load("walk_forward", ["plan.adapt.enabled=true"], duration=3.0))
     assert fixed.exit_code == adapted.exit_code == 0
     assert not adapted.log["mpc_mode"].any() and not adapted.result.adaptation.events
     for key in ("com", "com_velocity", "cop", "reference", "qpos"):
-        np.testing.assert_array_equal(adapted.log[key], fixed.log[key], err_msg=key)
+        np.testing.assert_allclose(adapted.log[key], fixed.log[key], rtol=0, atol=1e-9, err_msg=key)
 
 
 def _soles(log) -> dict[str, np.ndarray]:

@@ -177,6 +177,19 @@ class _Loop:
         rows["phase"][first:last] = phase
         self._block = (first, last)
 
+    def period(self, x: np.ndarray, first: int, last: int, phase: int, mpc_log: dict):
+        """One MPC period's ticks, shown to the observer; returns (x, fell, fall_time, ended):
+        ``ended`` None to go on, else the stop reason ("" when the observer stopped the run)."""
+        x, fell, fall_time = self.tick_by_tick(x, first, last, phase)
+        rows = self.period_rows(first) if type(self.observer) is not RunObserver else None
+        if rows is not None:
+            self.observer.period(rows, {key: value[-1] for key, value in mpc_log.items()})
+        if self.failure is not None:
+            return x, fell, fall_time, self.failure
+        if fell:
+            return x, fell, fall_time, f"fell at t = {fall_time:.3f} s"
+        return x, fell, fall_time, "" if self.stopped else None
+
     def period_rows(self, first: int) -> dict[str, np.ndarray] | None:
         """A copy of the rows of the period that started at tick ``first`` with its derived
         series (for an observer), or None when that period logged no tick."""
@@ -326,18 +339,10 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
         plan_rows(mpc_log, solution, setup.omega, timing.horizon)
         tracker.reset(solution.initial_reference, solution.cop_reference[0])
         last = min(first + per, n_ticks)
-        x, fell, fall_time = loop.tick_by_tick(x, first, last, int(horizons.phases[k]))
-        rows = loop.period_rows(first) if type(loop.observer) is not RunObserver else None
-        if rows is not None:
-            loop.observer.period(rows, {key: value[-1] for key, value in mpc_log.items()})
+        x, fell, fall_time, ended = loop.period(x, first, last, int(horizons.phases[k]), mpc_log)
         if progress is not None:
             progress(last, n_ticks)
-        if loop.failure is not None:
-            stop = loop.failure
-            break
-        if fell:
-            stop = f"fell at t = {fall_time:.3f} s"
-            break
-        if loop.stopped:
+        if ended is not None:
+            stop = ended or stop
             break
     return loop.log(), mpc_log, stop, fell, fall_time, kept

@@ -16,7 +16,6 @@ import numpy as np
 
 from humanoid_rmpc.app.controller import ControllerSetup
 from humanoid_rmpc.app.horizon import RunHorizons
-from humanoid_rmpc.app.observer import RunObserver
 from humanoid_rmpc.app.run_log import plan_rows
 from humanoid_rmpc.app.stepping import FootstepAdapter
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
@@ -93,19 +92,12 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
         loop.plan = adapter.plan
         tracker.reset(solution.initial_reference, solution.cop_reference[0])
         last = min(first + per, n_ticks)
-        x, fell, fall_time = loop.tick_by_tick(x, first, last, adapter.plan.phase_index(t))
-        rows = loop.period_rows(first) if type(loop.observer) is not RunObserver else None
-        if rows is not None:
-            loop.observer.period(rows, {key: value[-1] for key, value in mpc_log.items()})
+        phase = adapter.plan.phase_index(t)
+        x, fell, fall_time, ended = loop.period(x, first, last, phase, mpc_log)
         if progress is not None:
             progress(last, n_ticks)
-        if loop.failure is not None:
-            stop = loop.failure
-            break
-        if fell:
-            stop = f"fell at t = {fall_time:.3f} s"
-            break
-        if loop.stopped:
+        if ended is not None:
+            stop = ended or stop
             break
     plan = adapter.plan
     tightened = tuple(adapter.builder.tightened(plan, i) for i in range(len(plan.phases)))

@@ -19,21 +19,11 @@ from __future__ import annotations
 import daqp
 import numpy as np
 
+from humanoid_rmpc.control.qp_backends.daqp_backend import EXIT
 from humanoid_rmpc.control.qp_proxsuite import NO_BOUND, QpProblem
 from humanoid_rmpc.errors import SolverError
 
 EQUALITY = 5  # DAQP's sense of an equality row
-EXIT = {
-    1: "optimal",
-    2: "soft optimal",
-    -1: "infeasible",
-    -2: "cycling",
-    -3: "unbounded",
-    -4: "iteration limit",
-    -5: "non-convex",
-    -6: "overdetermined initial working set",
-    -7: "time limit",
-}
 
 
 def _status(flag: int) -> str:
