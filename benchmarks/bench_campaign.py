@@ -5,14 +5,17 @@ on a Dask LocalCluster, each into a fresh directory; prints runs/s and the 2-wor
 
 The time is the driver's execution phase (this_invocation.wall_s: pool start-up included; the
 LocalCluster is started before and not counted), for the same runs in every configuration.
-1 and 2 workers alternate ``--repeat`` times and the best rate of each is kept: on a machine
-shared with other work, the best of a few is the least disturbed.
+1 and 2 workers alternate ``--repeat`` times. On a shared virtual machine the rate of the same
+configuration moves by ~30 % between tries, so three figures are printed: the best rate of each
+(the least disturbed try), the median rate of each, and the median of the ratios of the
+consecutive (1 worker, 2 workers) pairs (the two runs of a pair meet the most similar load).
 """
 
 from __future__ import annotations
 
 import argparse
 import re
+import statistics
 import tempfile
 from pathlib import Path
 
@@ -69,10 +72,14 @@ def main() -> None:
                 for w in (1, 2):
                     rates[w].append(execute(path, folder / f"{name}{w}-{i}", w))
             best = {w: max(r) for w, r in rates.items()}
+            median = {w: statistics.median(r) for w, r in rates.items()}
+            pairs = [b / a for a, b in zip(rates[1], rates[2], strict=True)]
             every = "  ".join(f"{w}: " + ", ".join(f"{x:.1f}" for x in r) for w, r in rates.items())
             print(
-                f"{name:13} 1 worker {best[1]:6.1f} runs/s   2 workers {best[2]:6.1f} runs/s"
-                f"   speed-up {best[2] / best[1]:.2f}x   (every try, runs/s: {every})"
+                f"{name:13} best: 1 worker {best[1]:6.1f} runs/s, 2 workers {best[2]:6.1f} runs/s,"
+                f" {best[2] / best[1]:.2f}x | median: {median[1]:6.1f}, {median[2]:6.1f} runs/s,"
+                f" {median[2] / median[1]:.2f}x | pairs: median {statistics.median(pairs):.2f}x"
+                f" ({', '.join(f'{p:.2f}' for p in pairs)})\n    every try, runs/s: {every}"
             )
 
 

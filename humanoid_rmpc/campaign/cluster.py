@@ -21,7 +21,14 @@ import itertools
 from collections import deque
 from collections.abc import Iterable
 
-from humanoid_rmpc.campaign.execute import Attempts, OnRow, failure_message, faults, run_batch
+from humanoid_rmpc.campaign.execute import (
+    Attempts,
+    BatchSizer,
+    OnRow,
+    failure_message,
+    faults,
+    run_batch,
+)
 from humanoid_rmpc.campaign.grid import RunSpec
 from humanoid_rmpc.errors import ScenarioError
 
@@ -59,14 +66,8 @@ def run_dask(client, runs: Iterable[RunSpec], record: tuple[str, ...], on_row: O
     queue = deque(runs)
     alone: deque[RunSpec] = deque()  # retries, and the runs of a batch whose worker died
     batches: dict[str, list[RunSpec]] = {}
-    walls: deque[float] = deque(maxlen=50)  # [s] recent run times
+    sizer = BatchSizer(TARGET_TASK_S, MAX_BATCH)
     serial = itertools.count()
-
-    def batch_size() -> int:
-        if not walls:
-            return 1
-        mean = sum(walls) / len(walls)
-        return max(1, min(MAX_BATCH, int(TARGET_TASK_S / max(mean, 1e-3))))
 
     def top_up(pending) -> None:
         slots = 2 * max(1, sum(client.nthreads().values()))
@@ -74,7 +75,7 @@ def run_dask(client, runs: Iterable[RunSpec], record: tuple[str, ...], on_row: O
             if alone:
                 batch = [alone.popleft()]
             else:
-                batch = [queue.popleft() for _ in range(min(batch_size(), len(queue)))]
+                batch = [queue.popleft() for _ in range(min(sizer.size(), len(queue)))]
             key = f"humanoid-rmpc-{batch[0].run_id}-{len(batch)}-{next(serial)}"
             batches[key] = batch
             pending.add(client.submit(run_batch, batch, record, fault, key=key, pure=False))
@@ -89,7 +90,7 @@ def run_dask(client, runs: Iterable[RunSpec], record: tuple[str, ...], on_row: O
         if future.status == "finished":
             for spec, (row, message) in zip(batch, future.result(), strict=True):
                 if row is not None:
-                    walls.append(row["wall_s"] or 0.0)
+                    sizer.add(row["wall_s"])
                     attempts.finished(spec, row)
                 elif attempts.failed(spec, message):
                     alone.append(spec)

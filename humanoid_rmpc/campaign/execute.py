@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from collections import deque
 from collections.abc import Callable
 from typing import Any
 
@@ -179,6 +180,24 @@ def run_batch(specs: list[RunSpec], record: tuple[str, ...] = (), fault: str = "
         except Exception as exc:
             out.append((None, failure_message(exc)))
     return out
+
+
+class BatchSizer:
+    """How many runs one task holds so that it simulates about ``target_s``, from the wall times
+    of the last 50 runs (one run per task until a time is known; ``most`` at most)."""
+
+    def __init__(self, target_s: float, most: int = 64) -> None:
+        self.target_s, self.most = target_s, most
+        self.walls: deque[float] = deque(maxlen=50)  # [s]
+
+    def add(self, wall_s: float | None) -> None:
+        self.walls.append(wall_s or 0.0)
+
+    def size(self) -> int:
+        if not self.walls:
+            return 1
+        mean = sum(self.walls) / len(self.walls)
+        return max(1, min(self.most, int(self.target_s / max(mean, 1e-3))))
 
 
 class Attempts:

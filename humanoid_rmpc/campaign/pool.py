@@ -2,8 +2,11 @@
 cores), no scheduler needed.
 
 The processes are forked from a fork server that has imported the simulation once (never from
-the campaign's process, whose threads a fork would copy mid-state). Each finished row is handed
-to ``on_row`` in the campaign's process at once. A run that raises is retried once, then recorded
+the campaign's process, whose threads a fork would copy mid-state). Runs go to the workers in
+batches sized from the measured run time, about ``TARGET_TASK_S`` of simulation a task (the
+pool's per-task cost and the pickled base scenario, once a batch, then no longer weigh on 10 ms
+LIPM runs; a full-body run goes alone). Each finished batch's rows are handed to ``on_row`` in the
+campaign's process at once. A run that raises is retried once, then recorded
 as an error row. A worker that dies breaks the whole pool and fails every run in flight; those
 runs are then re-run one at a time, each in a fresh one-worker pool, so the run that kills its
 worker is found (retried once, then an error row) and the others lose nothing.
@@ -17,10 +20,18 @@ from collections.abc import Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
-from humanoid_rmpc.campaign.execute import Attempts, OnRow, failure_message, faults, run_one
+from humanoid_rmpc.campaign.execute import (
+    Attempts,
+    BatchSizer,
+    OnRow,
+    failure_message,
+    faults,
+    run_batch,
+)
 from humanoid_rmpc.campaign.grid import RunSpec
 
 WORKER_DIED = "the worker process running it died"
+TARGET_TASK_S = 0.1  # [s] of runs per pool task: rows land at least this often per worker
 
 
 def _context() -> multiprocessing.context.BaseContext:
@@ -32,22 +43,26 @@ def _context() -> multiprocessing.context.BaseContext:
 
 
 def _pool_pass(
-    queue: deque[RunSpec], workers: int, record: tuple[str, ...], attempts: Attempts
+    queue: deque[RunSpec],
+    workers: int,
+    record: tuple[str, ...],
+    attempts: Attempts,
+    sizer: BatchSizer,
 ) -> list[RunSpec]:
     """Run ``queue`` on one pool until it is empty or the pool breaks; returns the runs that
     were in flight when it broke (none of which can be blamed yet)."""
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=_context())
-    inflight: dict = {}
+    inflight: dict = {}  # future -> its batch of runs
     lost: list[RunSpec] = []
     broken = False
     try:
         while (queue or inflight) and not broken:
             while queue and len(inflight) < 2 * workers and not broken:
-                spec = queue.popleft()
+                batch = [queue.popleft() for _ in range(min(sizer.size(), len(queue)))]
                 try:
-                    inflight[pool.submit(run_one, spec, record, faults())] = spec
+                    inflight[pool.submit(run_batch, batch, record, faults())] = batch
                 except BrokenProcessPool:  # broke between two waits
-                    queue.appendleft(spec)
+                    queue.extendleft(reversed(batch))
                     broken = True
             if not inflight:
                 break
@@ -56,14 +71,21 @@ def _pool_pass(
                 broken = True
                 done, _ = wait(inflight)  # the rest fail with the pool
             for future in done:
-                spec = inflight.pop(future)
+                batch = inflight.pop(future)
                 exc = future.exception()
+                if isinstance(exc, BrokenProcessPool):
+                    lost.extend(batch)
+                    continue
                 if exc is None:
-                    attempts.finished(spec, future.result())
-                elif isinstance(exc, BrokenProcessPool):
-                    lost.append(spec)
-                elif attempts.failed(spec, failure_message(exc)):
-                    queue.appendleft(spec)
+                    results = future.result()
+                else:  # the task itself failed (not one of its runs): each run fails
+                    results = [(None, failure_message(exc))] * len(batch)
+                for spec, (row, message) in zip(batch, results, strict=True):
+                    if row is not None:
+                        sizer.add(row["wall_s"])
+                        attempts.finished(spec, row)
+                    elif attempts.failed(spec, message):
+                        queue.appendleft(spec)
     except BaseException:
         pool.shutdown(wait=False, cancel_futures=True)
         raise
@@ -76,14 +98,15 @@ def _pool_pass(
 def run_pool(runs: Iterable[RunSpec], workers: int, record: tuple[str, ...], on_row: OnRow) -> None:
     """Every run on a local pool of ``workers`` processes."""
     attempts = Attempts(on_row)
+    sizer = BatchSizer(TARGET_TASK_S)
     queue = deque(runs)
     while queue:
-        lost = _pool_pass(queue, workers, record, attempts)
+        lost = _pool_pass(queue, workers, record, attempts, sizer)
         if len(lost) == 1:  # it was alone in flight: it killed its worker
             if attempts.failed(lost[0], WORKER_DIED):
                 queue.appendleft(lost[0])
             continue
         for spec in lost:  # one at a time, to find the one that kills its worker
-            while _pool_pass(deque([spec]), 1, record, attempts):
+            while _pool_pass(deque([spec]), 1, record, attempts, sizer):
                 if not attempts.failed(spec, WORKER_DIED):
                     break
