@@ -306,3 +306,21 @@ def test_cli_campaign_exit_codes(tmp_path):
     (row,) = _rows(tmp_path / "g")
     assert row["scheme"] == "cl" and row["fell"] and not row["survived"]  # paper scenario 2
     assert "1 runs" in out.stdout
+
+
+def test_random_push_times_land_on_the_tick_grid(tmp_path):
+    """Onsets and durations drawn from continuous distributions are rounded to the tick τ (a
+    scenario's push times must lie on it), and the rows hold the times the push had."""
+    text = TINY.replace("onset_s = [0.5]", "onset_s = { uniform = [0.3, 1.2] }").replace(
+        "duration_s = [3.0]", "duration_s = { uniform = [0.001, 1.0] }"
+    )
+    runs = expand(load_campaign(_write(tmp_path, text))).runs
+    tau = 0.005  # [s] the base scenario's tick
+    assert len({r.values["push_onset_s"] for r in runs}) > 1
+    for run in runs:
+        push = run.scenario_data()["disturbance"][-1]
+        for seconds in (push["start_s"], push["end_s"] - push["start_s"]):
+            assert abs(seconds / tau - round(seconds / tau)) < 1e-9
+        assert push["start_s"] == run.values["push_onset_s"]
+        assert push["end_s"] - push["start_s"] >= tau - 1e-12
+        assert 0.3 - tau / 2 <= push["start_s"] <= 1.2 + tau / 2

@@ -76,12 +76,20 @@ def _draw(axis: Axis, rng: np.random.Generator) -> Any:
     return d.values[int(rng.integers(len(d.values)))]
 
 
-def _push_overrides(values: dict, data: dict, duration: float, f_max: float, unit: str):
-    """The push's overrides and derived columns for one run."""
+def _on_ticks(seconds: float, tau: float, least: int = 0) -> float:
+    """``seconds`` rounded to the nearest multiple of the tick ``tau`` (at least ``least``)."""
+    return round(max(least, round(seconds / tau)) * tau, 9)
+
+
+def _push_overrides(values: dict, data: dict, duration: float, tau: float, f_max: float, unit: str):
+    """The push's overrides and derived columns for one run. Its onset and duration are
+    rounded to the tick τ (the plant applies a push tick by tick; a scenario's push times must
+    lie on that grid), and the row holds the rounded values."""
     scale = f_max if unit == "f_max" else 1.0
     magnitude = values[f"push_magnitude_{unit}"] * scale  # [N]
     angle = math.radians(values["push_direction_deg"])
-    onset, length = values["push_onset_s"], values["push_duration_s"]  # [s]
+    onset = _on_ticks(values["push_onset_s"], tau)  # [s]
+    length = _on_ticks(values["push_duration_s"], tau, least=1)  # [s]
     phase = {
         "kind": "constant",
         "start_s": onset,
@@ -96,6 +104,8 @@ def _push_overrides(values: dict, data: dict, duration: float, f_max: float, uni
         out.append(Override(("uncertainty",), u, "push.design_w"))
     applied = max(0.0, min(onset + length, duration) - onset)  # [s] within the run
     derived = {
+        "push_onset_s": onset,
+        "push_duration_s": length,
         "push_magnitude_n": magnitude,
         "push_magnitude_f_max": magnitude / f_max,
         "push_impulse_ns": magnitude * applied,
@@ -135,7 +145,7 @@ def expand(campaign: Campaign) -> CampaignRuns:
             overrides: list[Override] = []
             if campaign.push_unit is not None:
                 push, derived = _push_overrides(
-                    values, base_data, base.duration, f_max, campaign.push_unit
+                    values, base_data, base.duration, base.timing.tau, f_max, campaign.push_unit
                 )
                 overrides += push
                 values |= derived
