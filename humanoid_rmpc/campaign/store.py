@@ -18,7 +18,6 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from humanoid_rmpc.app.summary import write_json_atomic
 from humanoid_rmpc.campaign.execute import OUTCOME_COLUMNS
 
 _TYPES = {
@@ -58,6 +57,7 @@ class RunStore:
     def __init__(self, out: Path) -> None:
         self.out = Path(out)
         self.runs = self.out / "runs"
+        self._made = False  # the runs folder, created with the first row
 
     def done(self) -> set[str]:
         """Ids of the runs with a row on disk."""
@@ -66,7 +66,20 @@ class RunStore:
         return {p.stem for p in self.runs.glob("*.json")}
 
     def write(self, row: dict) -> None:
-        write_json_atomic(self.runs / f"{row['run_id']}.json", row)
+        """One row, atomically: compact strict JSON to a temporary file, then ``os.replace``
+        (a campaign writes hundreds of rows a second: no indentation, the C encoder)."""
+        if not self._made:
+            self.runs.mkdir(parents=True, exist_ok=True)
+            self._made = True
+        text = json.dumps(row, allow_nan=False, separators=(",", ":")) + "\n"
+        path = self.runs / f"{row['run_id']}.json"
+        tmp = self.runs / f".{row['run_id']}.{os.getpid()}.tmp"
+        try:
+            tmp.write_text(text, encoding="utf-8")
+            os.replace(tmp, path)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
 
     def read(self, run_id: str) -> dict:
         return json.loads((self.runs / f"{run_id}.json").read_text(encoding="utf-8"))
