@@ -1,10 +1,12 @@
 """Campaign throughput: lipm_random (fewer samples) on 1 and 2 workers, on the process pool and
 on a Dask LocalCluster, each into a fresh directory; prints runs/s and the 2-worker speed-up.
 
-    python benchmarks/bench_campaign.py [--samples 300] [--repeat 2]
+    python benchmarks/bench_campaign.py [--samples 300] [--repeat 2] [--after-start]
 
 The time is the driver's execution phase (this_invocation.wall_s: pool start-up included; the
-LocalCluster is started before and not counted), for the same runs in every configuration.
+LocalCluster is started before and not counted), for the same runs in every configuration; with
+``--after-start`` the pool is timed from the moment its workers are up (runs_per_s_started), as
+the LocalCluster is.
 1 and 2 workers alternate ``--repeat`` times. On a shared virtual machine the rate of the same
 configuration moves by ~30 % between tries, so three figures are printed: the best rate of each
 (the least disturbed try), the median rate of each, and the median of the ratios of the
@@ -35,12 +37,12 @@ def _reduced(samples: int, folder: Path) -> Path:
     return path
 
 
-def _pool(path: Path, out: Path, workers: int) -> float:
+def _pool(path: Path, out: Path, workers: int, rate: str) -> float:
     summary = run_campaign(path, out, workers=workers, progress=False)
-    return summary["this_invocation"]["runs_per_s"]
+    return summary["this_invocation"][rate]
 
 
-def _dask(path: Path, out: Path, workers: int) -> float:
+def _dask(path: Path, out: Path, workers: int, rate: str) -> float:
     from distributed import Client, LocalCluster
 
     with (
@@ -54,14 +56,20 @@ def _dask(path: Path, out: Path, workers: int) -> float:
         Client(cluster) as client,
     ):
         summary = run_campaign(path, out, client=client, progress=False)
-    return summary["this_invocation"]["runs_per_s"]
+    return summary["this_invocation"][rate]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=300, help="samples per scheme")
     parser.add_argument("--repeat", type=int, default=2, help="alternations of 1 and 2 workers")
+    parser.add_argument(
+        "--after-start",
+        action="store_true",
+        help="time the pool from its workers' start on, as the LocalCluster (started before)",
+    )
     args = parser.parse_args()
+    rate = "runs_per_s_started" if args.after_start else "runs_per_s"
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         path = _reduced(args.samples, folder)
@@ -70,7 +78,7 @@ def main() -> None:
             rates: dict[int, list[float]] = {1: [], 2: []}
             for i in range(args.repeat):
                 for w in (1, 2):
-                    rates[w].append(execute(path, folder / f"{name}{w}-{i}", w))
+                    rates[w].append(execute(path, folder / f"{name}{w}-{i}", w, rate))
             best = {w: max(r) for w, r in rates.items()}
             median = {w: statistics.median(r) for w, r in rates.items()}
             pairs = [b / a for a, b in zip(rates[1], rates[2], strict=True)]

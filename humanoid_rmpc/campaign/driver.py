@@ -105,15 +105,22 @@ def run_campaign(
         bar.update(1)
 
     start = time.perf_counter()
+    ready = start  # the executor's workers are up (a Dask cluster is up before)
+
+    def started() -> None:
+        nonlocal ready
+        ready = time.perf_counter()
+
     workers = workers or default_workers()
     try:
         with _sigterm_interrupts():
             if client is not None:
                 run_dask(client, todo, campaign.record, on_row)
             else:
-                run_pool(todo, workers, campaign.record, on_row)
+                run_pool(todo, workers, campaign.record, on_row, started)
     finally:
-        elapsed = time.perf_counter() - start
+        end = time.perf_counter()
+        elapsed, running = end - start, end - ready
         bar.close()
         if scheduler is not None:
             client.close()
@@ -134,6 +141,9 @@ def run_campaign(
                 "skipped": len(runs.runs) - len(todo),
                 "wall_s": elapsed,
                 "runs_per_s": ran / elapsed if ran and elapsed > 0 else None,
+                # the pool's start (its fork server importing the simulation) left out
+                "executor_start_s": ready - start,
+                "runs_per_s_started": ran / running if ran and running > 0 else None,
                 "executor": "dask" if client is not None else f"pool ({workers} workers)",
             },
             "version": __version__,

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import multiprocessing
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
@@ -42,16 +42,25 @@ def _context() -> multiprocessing.context.BaseContext:
     return context
 
 
+def _ready() -> None:
+    """A task that does nothing: its result says a worker process is up."""
+
+
 def _pool_pass(
     queue: deque[RunSpec],
     workers: int,
     record: tuple[str, ...],
     attempts: Attempts,
     sizer: BatchSizer,
+    started: Callable[[], None] | None = None,
 ) -> list[RunSpec]:
     """Run ``queue`` on one pool until it is empty or the pool breaks; returns the runs that
-    were in flight when it broke (none of which can be blamed yet)."""
+    were in flight when it broke (none of which can be blamed yet). ``started`` is called once
+    the pool's worker processes are up."""
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=_context())
+    if started is not None:
+        wait([pool.submit(_ready) for _ in range(workers)])
+        started()
     inflight: dict = {}  # future -> its batch of runs
     lost: list[RunSpec] = []
     broken = False
@@ -95,13 +104,20 @@ def _pool_pass(
     return sorted(lost, key=lambda s: s.index)
 
 
-def run_pool(runs: Iterable[RunSpec], workers: int, record: tuple[str, ...], on_row: OnRow) -> None:
-    """Every run on a local pool of ``workers`` processes."""
+def run_pool(
+    runs: Iterable[RunSpec],
+    workers: int,
+    record: tuple[str, ...],
+    on_row: OnRow,
+    started: Callable[[], None] | None = None,
+) -> None:
+    """Every run on a local pool of ``workers`` processes; ``started()`` once they are up."""
     attempts = Attempts(on_row)
     sizer = BatchSizer(TARGET_TASK_S)
     queue = deque(runs)
     while queue:
-        lost = _pool_pass(queue, workers, record, attempts, sizer)
+        lost = _pool_pass(queue, workers, record, attempts, sizer, started)
+        started = None
         if len(lost) == 1:  # it was alone in flight: it killed its worker
             if attempts.failed(lost[0], WORKER_DIED):
                 queue.appendleft(lost[0])
