@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from humanoid_rmpc.app.controller import ControllerSetup
+from humanoid_rmpc.control.mpc import MpcInput
 from humanoid_rmpc.theory.sets import Polytope
 
 
@@ -23,6 +24,21 @@ class RunHorizons:
         self.tightened = [setup.tightened[i] for i in self.phases]
         self.desired = setup.plan.desired_cops(times)  # (periods + N + 1, 2) p_d [m]
         self.desired.setflags(write=False)
+        self.zero_velocity = np.zeros((N, 2))  # ċ_d [m/s]: the desired CP is at rest
+        self.zero_velocity.setflags(write=False)
+
+    def mpc_input(self, k: int, state: np.ndarray, reference: np.ndarray) -> MpcInput:
+        """Period k's MPC problem from the measured ``state`` and the tracker's ``reference``."""
+        polygons = self.polygons(k)
+        return MpcInput(
+            state=state,
+            reference_state=reference,
+            polygons=polygons,
+            terminal_polygon=polygons[-1],
+            desired_cop=self.desired_cop(k),
+            desired_com=self.desired_com(k),
+            desired_com_velocity=self.zero_velocity,
+        )
 
     def polygons(self, k: int) -> list[Polytope]:
         """The N tightened polygons of period k (the last one is also the terminal one)."""

@@ -17,7 +17,7 @@ import numpy as np
 from humanoid_rmpc.app.controller import ControllerSetup
 from humanoid_rmpc.app.horizon import RunHorizons
 from humanoid_rmpc.app.run_log import complete_log
-from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput, RobustMpc
+from humanoid_rmpc.control.mpc import MpcInfeasible, RobustMpc
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.sim.disturbance import DisturbanceSchedule
 from humanoid_rmpc.sim.lipm_batch import LipmBatch
@@ -58,22 +58,11 @@ def run_lipm(
     N = timing.horizon
     cop_plan = np.full((K, N, 2), np.nan)  # [m] each period's p_ref^0..N−1
     cp_plan = np.full((K, N + 1, 2), np.nan)  # [m] and ξ_ref^0..N
-    zero_velocity = np.zeros((timing.horizon, 2))
-    zero_velocity.setflags(write=False)
     x, reference = state, state.copy()  # tracker.reset(x, c): x_ref = x, p_ref = c
     kept = []
     stop, done = "completed", K
     for k in range(K):
-        polygons = horizons.polygons(k)
-        data = MpcInput(
-            state=x,
-            reference_state=reference,
-            polygons=polygons,
-            terminal_polygon=polygons[-1],
-            desired_cop=horizons.desired_cop(k),
-            desired_com=horizons.desired_com(k),
-            desired_com_velocity=zero_velocity,
-        )
+        data = horizons.mpc_input(k, x, reference)
         if keep_mpc_inputs:
             kept.append(data)
         try:

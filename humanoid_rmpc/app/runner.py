@@ -308,21 +308,11 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
     horizons = RunHorizons(setup, periods)
     mpc_log: dict[str, list] = {key: [] for key in MPC_SERIES}
     stop, fell, fall_time = "completed", False, None
-    zero_velocity = np.zeros((timing.horizon, 2))
     kept: list[MpcInput] = []
     for k in range(periods):
         first = k * per
         t = first * timing.tau
-        polygons = horizons.polygons(k)
-        data = MpcInput(
-            state=x,
-            reference_state=tracker.reference,
-            polygons=polygons,
-            terminal_polygon=polygons[-1],
-            desired_cop=horizons.desired_cop(k),
-            desired_com=horizons.desired_com(k),
-            desired_com_velocity=zero_velocity,
-        )
+        data = horizons.mpc_input(k, x, tracker.reference)
         mpc_log["mpc_time"].append(t)
         if keep_mpc_inputs:
             kept.append(data)

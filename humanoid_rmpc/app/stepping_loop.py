@@ -18,7 +18,7 @@ from humanoid_rmpc.app.controller import ControllerSetup
 from humanoid_rmpc.app.horizon import RunHorizons
 from humanoid_rmpc.app.run_log import plan_rows
 from humanoid_rmpc.app.stepping import FootstepAdapter
-from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
+from humanoid_rmpc.control.mpc import MpcInfeasible
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.plan.footsteps import FootstepPlan
 
@@ -44,7 +44,6 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
     per = timing.ticks_per_mpc
     periods = -(-n_ticks // per)
     horizons = RunHorizons(setup, periods)
-    zero_velocity = np.zeros((timing.horizon, 2))
     mpc_log: dict[str, list] = {
         "mpc_time": [],
         "mpc_solve_us": [],
@@ -60,16 +59,7 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
         t = first * timing.tau
         data = None
         if not adapter.changed:
-            polygons = horizons.polygons(k)
-            data = MpcInput(
-                state=x,
-                reference_state=tracker.reference,
-                polygons=polygons,
-                terminal_polygon=polygons[-1],
-                desired_cop=horizons.desired_cop(k),
-                desired_com=horizons.desired_com(k),
-                desired_com_velocity=zero_velocity,
-            )
+            data = horizons.mpc_input(k, x, tracker.reference)
         mpc_log["mpc_time"].append(t)
         try:
             decision = adapter.decide(t, x, tracker.reference, data)
