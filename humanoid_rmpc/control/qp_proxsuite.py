@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 import proxsuite
 
+from humanoid_rmpc.aligned import aligned_full, aligned_zeros
 from humanoid_rmpc.errors import SolverError
 
 NO_BOUND = float(np.sqrt(np.finfo(float).max))  # ProxSuite's own "infinite" bound value
@@ -72,11 +73,12 @@ class DenseQp:
         self, n: int, n_eq: int, n_in: int, settings: ProxQpSettings | None = None
     ) -> None:
         self.settings = settings or ProxQpSettings()
-        self.H = np.zeros((n, n))
-        self.g = np.zeros(n)
-        self.rows = np.zeros((n_eq + n_in, n))  # [A; C]
-        self.lower = np.concatenate([np.zeros(n_eq), np.full(n_in, -NO_BOUND)])  # [b; l]
-        self.upper = np.concatenate([np.zeros(n_eq), np.full(n_in, NO_BOUND)])  # [b; u]
+        self.H = aligned_zeros((n, n))
+        self.g = aligned_zeros(n)
+        self.rows = aligned_zeros((n_eq + n_in, n))  # [A; C]
+        self.lower = aligned_full(n_eq + n_in, -NO_BOUND)  # [b; l]
+        self.upper = aligned_full(n_eq + n_in, NO_BOUND)  # [b; u]
+        self.lower[:n_eq] = self.upper[:n_eq] = 0.0
         self.A, self.C = self.rows[:n_eq], self.rows[n_eq:]
         self.b, self.l, self.u = self.lower[:n_eq], self.lower[n_eq:], self.upper[n_eq:]
         self.n_eq = n_eq

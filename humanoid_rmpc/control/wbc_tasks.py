@@ -24,6 +24,8 @@ from collections.abc import Iterator, Mapping
 import numpy as np
 import pinocchio as pin
 
+from humanoid_rmpc.aligned import aligned_zeros
+
 LOCAL = pin.ReferenceFrame.LOCAL
 WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 # joints whose configuration difference is the plain difference of coordinates (Pinocchio's
@@ -150,8 +152,9 @@ class RobotTerms:
         )
         names = {model.joints[j].shortname() for j in range(2, model.njoints)}
         self._linear_posture = model.nq == self.nv + 1 and names <= _LINEAR_JOINTS
-        self.q = pin.neutral(model)
-        self.v = np.zeros(self.nv)
+        self.q = aligned_zeros(model.nq)  # Pinocchio's inputs on a fixed alignment (see aligned)
+        self.q[:] = pin.neutral(model)
+        self.v = aligned_zeros(self.nv)
         pin.computeAllTerms(model, data, self.q, self.v)
         pin.computeCentroidalMomentumTimeVariation(model, data)
         self.inertia = data.M  # M [kg, kg·m, kg·m²], full symmetric

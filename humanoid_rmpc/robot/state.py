@@ -14,6 +14,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from humanoid_rmpc.aligned import aligned_zeros
 from humanoid_rmpc.robot.model import RobotModel
 
 _FREE = int(mujoco.mjtJoint.mjJNT_FREE)
@@ -34,8 +35,8 @@ class StateExchange:
     def __init__(self, robot: RobotModel, mj_data: mujoco.MjData) -> None:
         m = robot.mj_model
         self.data = mj_data
-        self.q = np.zeros(robot.nq)
-        self.v = np.zeros(robot.nv)
+        self.q = aligned_zeros(robot.nq)
+        self.v = aligned_zeros(robot.nv)
         # free joints: (MuJoCo qpos address, dof address, Pinocchio v index of the linear part)
         self._free: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         probe_qpos = np.zeros(robot.nq)
