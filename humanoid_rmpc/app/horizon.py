@@ -8,11 +8,38 @@ and ``horizon_desired`` at t, without their per-period searches).
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 from humanoid_rmpc.app.controller import ControllerSetup
 from humanoid_rmpc.control.mpc import MpcInput
 from humanoid_rmpc.theory.sets import Polytope
+
+
+@cache
+def _at_rest(N: int) -> np.ndarray:
+    """ċ_d = 0 over N steps [m/s] (read-only, shared): the desired CP is at rest."""
+    zero = np.zeros((N, 2))
+    zero.setflags(write=False)
+    return zero
+
+
+def horizon_input(
+    state: np.ndarray, reference: np.ndarray, polygons: list[Polytope], desired: np.ndarray
+) -> MpcInput:
+    """The MPC problem of a horizon: the N tightened ``polygons`` of its steps (the last one also
+    terminal) and p_d at its N + 1 step times ``desired`` (N + 1, 2) [m] — p_d of steps 0 … N−1,
+    and c_d of states 1 … N, the desired CP at rest, p_d one step later."""
+    return MpcInput(
+        state=state,
+        reference_state=reference,
+        polygons=polygons,
+        terminal_polygon=polygons[-1],
+        desired_cop=desired[:-1],
+        desired_com=desired[1:],
+        desired_com_velocity=_at_rest(len(polygons)),
+    )
 
 
 class RunHorizons:
@@ -24,30 +51,12 @@ class RunHorizons:
         self.tightened = [setup.tightened[i] for i in self.phases]
         self.desired = setup.plan.desired_cops(times)  # (periods + N + 1, 2) p_d [m]
         self.desired.setflags(write=False)
-        self.zero_velocity = np.zeros((N, 2))  # ċ_d [m/s]: the desired CP is at rest
-        self.zero_velocity.setflags(write=False)
 
     def mpc_input(self, k: int, state: np.ndarray, reference: np.ndarray) -> MpcInput:
         """Period k's MPC problem from the measured ``state`` and the tracker's ``reference``."""
-        polygons = self.polygons(k)
-        return MpcInput(
-            state=state,
-            reference_state=reference,
-            polygons=polygons,
-            terminal_polygon=polygons[-1],
-            desired_cop=self.desired_cop(k),
-            desired_com=self.desired_com(k),
-            desired_com_velocity=self.zero_velocity,
-        )
+        N = self.horizon
+        return horizon_input(state, reference, self.polygons(k), self.desired[k : k + N + 1])
 
     def polygons(self, k: int) -> list[Polytope]:
         """The N tightened polygons of period k (the last one is also the terminal one)."""
         return self.tightened[k : k + self.horizon]
-
-    def desired_cop(self, k: int) -> np.ndarray:
-        """p_d of steps 0 … N−1 (N, 2) [m] (a read-only view)."""
-        return self.desired[k : k + self.horizon]
-
-    def desired_com(self, k: int) -> np.ndarray:
-        """c_d of states 1 … N (N, 2) [m]: the desired CP at rest, p_d one step later."""
-        return self.desired[k + 1 : k + 1 + self.horizon]

@@ -29,6 +29,18 @@ RECORDED = ("time", "com", "com_velocity", "cop", "cop_command", "push", "refere
 MPC_SERIES = ("mpc_time", "mpc_solve_us", "mpc_relaxed", "mpc_cop_plan", "mpc_cp_plan")
 
 
+def period_rows(mpc_log: dict[str, list], solution, omega: float, N: int) -> None:
+    """Append one period's MPC_SERIES but ``mpc_time``: solve time, relaxation and plan of an
+    ``MpcSolution``, or NaN, False and NaN plans when the period's MPC failed (None)."""
+    if solution is None:
+        mpc_log["mpc_solve_us"].append(np.nan)
+        mpc_log["mpc_relaxed"].append(False)
+    else:
+        mpc_log["mpc_solve_us"].append(solution.solve_time_us)
+        mpc_log["mpc_relaxed"].append(solution.relaxed)
+    plan_rows(mpc_log, solution, omega, N)
+
+
 def plan_rows(mpc_log: dict[str, list], solution, omega: float, N: int) -> None:
     """Append one period's MPC plan (an ``MpcSolution``, or None when it failed): p_ref^j
     (N, 2) and ξ_ref^j = c + ċ/ω (N + 1, 2) [m]."""

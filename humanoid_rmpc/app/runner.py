@@ -34,7 +34,7 @@ from humanoid_rmpc.app.horizon import RunHorizons
 from humanoid_rmpc.app.lipm_loop import run_lipm
 from humanoid_rmpc.app.observer import RunObserver
 from humanoid_rmpc.app.plants import make_plant
-from humanoid_rmpc.app.run_log import MPC_SERIES, RECORDED, TICK_SERIES, complete_log, plan_rows
+from humanoid_rmpc.app.run_log import MPC_SERIES, RECORDED, TICK_SERIES, complete_log, period_rows
 from humanoid_rmpc.app.stepping_loop import Adaptation, run_stepping
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
 from humanoid_rmpc.control.tracking import TrackingController
@@ -75,9 +75,7 @@ class _Loop:
     The per-tick log is written into arrays allocated once for the whole run (a row per tick,
     the plant's own record included), trimmed to the ticks that ran by :meth:`log`."""
 
-    def __init__(
-        self, setup: ControllerSetup, plant: Plant, observer: RunObserver, n_ticks: int = 0
-    ) -> None:
+    def __init__(self, setup: ControllerSetup, plant: Plant, observer: RunObserver) -> None:
         s = setup.scenario
         self.setup, self.plant, self.observer = setup, plant, observer
         self.stopped = False  # the observer asked to stop
@@ -93,11 +91,12 @@ class _Loop:
         )
         self.failure: str | None = None  # the plant's, when its simulation failed
         self.plan = setup.plan  # contact targets and supports (an adaptive plan changes it)
+        self.n_ticks = n_ticks = round(s.duration / s.timing.tau)
+        self.periods = -(-n_ticks // s.timing.ticks_per_mpc)  # the last one may be short
         keys = (*RECORDED, "cop_reference", "desired_cop", "phase")
         self._rows = {key: np.zeros((n_ticks, *TICK_SERIES[key])) for key in keys}
         self._rows["phase"] = np.zeros(n_ticks, dtype=int)
         self._extras: dict[str, np.ndarray] = {}  # the plant's record, allocated on first use
-        self._n_ticks = n_ticks
         self._done = 0  # ticks logged
         self._block = (0, 0)  # the ticks of the last period that logged any
 
@@ -154,7 +153,7 @@ class _Loop:
                     column = extras.get(key)
                     if column is None:
                         value = np.asarray(value)
-                        column = extras[key] = np.zeros((self._n_ticks, *value.shape), value.dtype)
+                        column = extras[key] = np.zeros((self.n_ticks, *value.shape), value.dtype)
                     column[k] = value
             self._done = k + 1
             tracker.advance()
@@ -229,8 +228,7 @@ def run(
     """
     plant = plant if plant is not None else make_plant(setup)
     observer = observer if observer is not None else RunObserver()
-    n_ticks = round(setup.scenario.duration / setup.scenario.timing.tau)
-    loop = _Loop(setup, plant, observer, n_ticks)
+    loop = _Loop(setup, plant, observer)
     x = _state(plant.measure())
     start = time.perf_counter()
     adaptation = None
@@ -302,9 +300,7 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
     timing = setup.scenario.timing
     tracker = loop.tracker
     tracker.reset(x, x[:, 0])
-    n_ticks = round(setup.scenario.duration / timing.tau)
-    per = timing.ticks_per_mpc
-    periods = -(-n_ticks // per)
+    n_ticks, periods, per = loop.n_ticks, loop.periods, timing.ticks_per_mpc
     horizons = RunHorizons(setup, periods)
     mpc_log: dict[str, list] = {key: [] for key in MPC_SERIES}
     stop, fell, fall_time = "completed", False, None
@@ -319,14 +315,10 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
         try:
             solution = mpc.solve(data)
         except (MpcInfeasible, SolverError) as exc:
-            mpc_log["mpc_solve_us"].append(np.nan)
-            mpc_log["mpc_relaxed"].append(False)
-            plan_rows(mpc_log, None, setup.omega, timing.horizon)
+            period_rows(mpc_log, None, setup.omega, timing.horizon)
             stop = f"MPC failed at t = {t:.3f} s ({exc.status})"
             break
-        mpc_log["mpc_solve_us"].append(solution.solve_time_us)
-        mpc_log["mpc_relaxed"].append(solution.relaxed)
-        plan_rows(mpc_log, solution, setup.omega, timing.horizon)
+        period_rows(mpc_log, solution, setup.omega, timing.horizon)
         tracker.reset(solution.initial_reference, solution.cop_reference[0])
         last = min(first + per, n_ticks)
         x, fell, fall_time, ended = loop.period(x, first, last, int(horizons.phases[k]), mpc_log)

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from humanoid_rmpc.app.controller import ControllerSetup, build_mpc, mpc_formulation
+from humanoid_rmpc.app.horizon import horizon_input
 from humanoid_rmpc.control.footstep_mpc import FootstepInput, FootstepMpc
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput, MpcWeights, RobustMpc
 from humanoid_rmpc.plan.adaptive_plan import AdaptivePlan
@@ -83,16 +84,7 @@ class FootstepAdapter:
         times = t + T * np.arange(N + 1)
         phases = plan.phase_indices(times[:N])
         polygons = [self.builder.tightened(plan, int(p)) for p in phases]
-        desired = plan.desired_cops(times)
-        return MpcInput(
-            state=state,
-            reference_state=reference,
-            polygons=polygons,
-            terminal_polygon=polygons[-1],
-            desired_cop=desired[:N],
-            desired_com=desired[1:],
-            desired_com_velocity=np.zeros((N, 2)),
-        )
+        return horizon_input(state, reference, polygons, plan.desired_cops(times))
 
     def _fixed_mpc(self) -> RobustMpc:
         """The scenario's MPC while the plan is the scenario's; afterwards one whose polygons may

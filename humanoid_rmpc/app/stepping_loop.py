@@ -12,11 +12,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-import numpy as np
-
 from humanoid_rmpc.app.controller import ControllerSetup
 from humanoid_rmpc.app.horizon import RunHorizons
-from humanoid_rmpc.app.run_log import plan_rows
+from humanoid_rmpc.app.run_log import MPC_SERIES, period_rows
 from humanoid_rmpc.app.stepping import FootstepAdapter
 from humanoid_rmpc.control.mpc import MpcInfeasible
 from humanoid_rmpc.errors import SolverError
@@ -40,18 +38,10 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
     tracker = loop.tracker
     tracker.reset(x, x[:, 0])
     adapter = FootstepAdapter(setup)
-    n_ticks = round(setup.scenario.duration / timing.tau)
-    per = timing.ticks_per_mpc
-    periods = -(-n_ticks // per)
+    n_ticks, periods, per = loop.n_ticks, loop.periods, timing.ticks_per_mpc
     horizons = RunHorizons(setup, periods)
-    mpc_log: dict[str, list] = {
-        "mpc_time": [],
-        "mpc_solve_us": [],
-        "mpc_relaxed": [],
-        "mpc_cop_plan": [],
-        "mpc_cp_plan": [],
-        "mpc_mode": [],  # index into MODES
-    }
+    # MPC_SERIES and the period's decision, an index into MODES
+    mpc_log: dict[str, list] = {key: [] for key in (*MPC_SERIES, "mpc_mode")}
     events, kept = [], []
     stop, fell, fall_time = "completed", False, None
     for k in range(periods):
@@ -64,19 +54,15 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
         try:
             decision = adapter.decide(t, x, tracker.reference, data)
         except (MpcInfeasible, SolverError) as exc:
-            mpc_log["mpc_solve_us"].append(np.nan)
-            mpc_log["mpc_relaxed"].append(False)
             mpc_log["mpc_mode"].append(0)
-            plan_rows(mpc_log, None, setup.omega, timing.horizon)
+            period_rows(mpc_log, None, setup.omega, timing.horizon)
             stop = f"MPC failed at t = {t:.3f} s ({exc.status})"
             break
         solution = decision.solution
         if keep_mpc_inputs:
             kept.append((t, x.copy(), tracker.reference.copy(), decision.mode))
-        mpc_log["mpc_solve_us"].append(solution.solve_time_us)
-        mpc_log["mpc_relaxed"].append(solution.relaxed)
         mpc_log["mpc_mode"].append(MODES.index(decision.mode))
-        plan_rows(mpc_log, solution, setup.omega, timing.horizon)
+        period_rows(mpc_log, solution, setup.omega, timing.horizon)
         if decision.footsteps:
             events.append((t, decision.mode, decision.footsteps))
         loop.plan = adapter.plan
