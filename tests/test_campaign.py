@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -111,10 +112,15 @@ def test_run_ids_are_stable_and_the_push_is_what_the_axes_say(tiny):
         assert run.values["push_impulse_ns"] == pytest.approx(3.0 * push["force_n"][1])
 
 
-def test_local_cluster_gives_the_same_rows(tiny, tmp_path):
+@contextmanager
+def _local_cluster(config: dict | None = None):
+    """A client of a real 2-worker Dask LocalCluster on 127.0.0.1 (single-threaded processes),
+    under the Dask ``config`` given."""
     distributed = pytest.importorskip("distributed")
-    path, rows = tiny
+    import dask
+
     with (
+        dask.config.set(config or {}),
         distributed.LocalCluster(
             host="127.0.0.1",
             n_workers=2,
@@ -124,6 +130,12 @@ def test_local_cluster_gives_the_same_rows(tiny, tmp_path):
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
+        yield client
+
+
+def test_local_cluster_gives_the_same_rows(tiny, tmp_path):
+    path, rows = tiny
+    with _local_cluster() as client:
         run_campaign(path, tmp_path / "dask", client=client, progress=False)
     assert _comparable(_rows(tmp_path / "dask")) == _comparable(rows)
 
@@ -156,9 +168,6 @@ def test_pool_loses_only_the_run_that_kills_its_worker_or_raises(tiny, tmp_path,
 
 
 def test_local_cluster_loses_only_the_run_that_kills_its_worker(tiny, tmp_path, monkeypatch):
-    distributed = pytest.importorskip("distributed")
-    import dask
-
     path, rows = tiny
     killer, raiser = _faulty(path)
     monkeypatch.setenv(FAULT_ENV, f"exit:{killer},raise:{raiser}")
@@ -168,17 +177,7 @@ def test_local_cluster_loses_only_the_run_that_kills_its_worker(tiny, tmp_path, 
         "distributed.scheduler.allowed-failures": 0,
         "distributed.scheduler.worker-saturation": 1.0,
     }
-    with (
-        dask.config.set(config),
-        distributed.LocalCluster(
-            host="127.0.0.1",
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):
+    with _local_cluster(config) as client:
         run_campaign(path, tmp_path / "dask", client=client, progress=False)
     _check_faults(_rows(tmp_path / "dask"), rows, killer, raiser, "KilledWorker")
 
