@@ -28,23 +28,28 @@ MAX_SINK = 2e-3  # [m] deepest sole penetration allowed
 UPRIGHT_TILT = np.radians(5.0)  # [rad] base z axis from vertical
 
 
+def stand_pd(robot: RobotModel, data: mujoco.MjData) -> None:
+    """This step's controls: joint PD towards the stand keyframe (gains per torque limit)."""
+    q = robot.q_from_mj(data.qpos)
+    v = robot.v_from_mj(data.qpos, data.qvel)
+    kp = KP_PER_TORQUE * robot.torque_limits  # [N m/rad]
+    kd = KD_OVER_KP * kp  # [N m s/rad]
+    q_ref = robot.stand_q[robot.actuated_q_indices]
+    tau = kp * (q_ref - q[robot.actuated_q_indices]) - kd * v[robot.actuated_v_indices]
+    data.ctrl[:] = robot.ctrl_from_joint_torques(tau)
+
+
 def simulate_standing(robot: RobotModel) -> dict[str, np.ndarray]:
     """Hold the stand keyframe with joint PD for DURATION; log what the contacts measure."""
     m = robot.mj_model
     data = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, data, m.key("stand").id)
     mujoco.mj_forward(m, data)
-    q_ref = robot.stand_q[robot.actuated_q_indices]
-    kp = KP_PER_TORQUE * robot.torque_limits  # [N m/rad]
-    kd = KD_OVER_KP * kp  # [N m s/rad]
     steps = int(round(DURATION / m.opt.timestep))
     keys = ("com", "cop", "normal", "hull_excess", "tilt", "sink", "other", "sole", "airborne")
     log: dict[str, list] = {k: [] for k in keys}
     for step in range(steps):
-        q = robot.q_from_mj(data.qpos)
-        v = robot.v_from_mj(data.qpos, data.qvel)
-        tau = kp * (q_ref - q[robot.actuated_q_indices]) - kd * v[robot.actuated_v_indices]
-        data.ctrl[:] = robot.ctrl_from_joint_torques(tau)
+        stand_pd(robot, data)
         mujoco.mj_step(m, data)
         contact = measured_cop(m, data, robot)
         if contact.cop is None:  # the keyframe's soles touch at distance 0: the first contacts
@@ -139,18 +144,10 @@ def test_measured_cop_is_the_contact_by_contact_definition() -> None:
     m = robot.mj_model
     data = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, data, m.key("stand").id)
-    q_ref = robot.stand_q[robot.actuated_q_indices]
-    kp = KP_PER_TORQUE * robot.torque_limits
     pelvis, left_foot = robot.root_body_id, m.site_bodyid[robot.sole_site_ids["left"]]
     checked = 0
     for step in range(400):
-        q = robot.q_from_mj(data.qpos)
-        v = robot.v_from_mj(data.qpos, data.qvel)
-        tau = (
-            kp * (q_ref - q[robot.actuated_q_indices])
-            - KD_OVER_KP * kp * v[robot.actuated_v_indices]
-        )
-        data.ctrl[:] = robot.ctrl_from_joint_torques(tau)
+        stand_pd(robot, data)
         data.xfrc_applied[pelvis] = [60.0 * np.sin(step / 40.0), 80.0, 0.0, 0.0, 0.0, 5.0]
         data.xfrc_applied[left_foot] = [5.0, -3.0, 20.0, 1.0, -2.0, 0.5]
         mujoco.mj_step(m, data)
@@ -182,16 +179,8 @@ def test_normal_forces_are_the_measured_feet_forces() -> None:
     m = robot.mj_model
     data = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, data, m.key("stand").id)
-    q_ref = robot.stand_q[robot.actuated_q_indices]
-    kp = KP_PER_TORQUE * robot.torque_limits
     for step in range(200):
-        q = robot.q_from_mj(data.qpos)
-        v = robot.v_from_mj(data.qpos, data.qvel)
-        tau = (
-            kp * (q_ref - q[robot.actuated_q_indices])
-            - KD_OVER_KP * kp * v[robot.actuated_v_indices]
-        )
-        data.ctrl[:] = robot.ctrl_from_joint_torques(tau)
+        stand_pd(robot, data)
         data.qfrc_applied[1] = 80.0 * np.sin(step / 20.0)  # [N] lateral, on the free joint
         mujoco.mj_step(m, data)
         forces = normal_forces(m, data, robot)
