@@ -323,3 +323,40 @@ def test_random_push_times_land_on_the_tick_grid(tmp_path):
         assert push["start_s"] == run.values["push_onset_s"]
         assert push["end_s"] - push["start_s"] >= tau - 1e-12
         assert 0.3 - tau / 2 <= push["start_s"] <= 1.2 + tau / 2
+
+
+def test_a_workers_shared_setups_give_the_rows_of_fresh_ones(tiny, monkeypatch):
+    """The runs of a worker share one setup per controller (campaign/setups.py): in any order,
+    their rows are those of runs that each build their own."""
+    import random
+
+    from humanoid_rmpc.campaign import execute
+    from humanoid_rmpc.campaign.setups import SetupCache
+
+    path, _ = tiny
+    runs = list(expand(load_campaign(path)).runs)
+    random.Random(3).shuffle(runs)
+    shared = SetupCache()
+    monkeypatch.setattr(execute, "SETUPS", shared)
+    reused = [execute.run_one(r) for r in runs]
+    assert (shared.misses, shared.hits) == (3, len(runs) - 3)  # one controller per scheme
+    fresh = SetupCache(capacity=0)
+    monkeypatch.setattr(execute, "SETUPS", fresh)
+    built = [execute.run_one(r) for r in runs]
+    assert fresh.hits == 0
+    assert _comparable(reused) == _comparable(built)
+
+
+def test_a_different_w_is_a_different_setup():
+    from dataclasses import replace
+
+    from humanoid_rmpc.campaign.setups import SetupCache
+    from humanoid_rmpc.scenario.schema import load_scenario
+
+    base = load_scenario(BASE)
+    smaller = replace(base, uncertainty=replace(base.uncertainty, w_y=(-0.02, 0.02)))
+    cache = SetupCache()
+    a, b = cache.setup(base), cache.setup(smaller)
+    assert cache.misses == 2
+    assert a.tightened[0].area() < b.tightened[0].area()  # (19) tightens more for a larger W
+    assert cache.setup(replace(base, duration=1.0)).margins is a.margins

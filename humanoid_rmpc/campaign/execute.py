@@ -1,7 +1,8 @@
 """One run of a campaign, on a worker: scenario → setup → closed loop → summary → one table row.
 
 The run's scenario was validated when the campaign was expanded; here it is parsed again (the
-worker may be another machine) and built. A setup the theory refuses — a W for which
+worker may be another machine) and built — once per distinct controller in this process
+(:mod:`humanoid_rmpc.campaign.setups`), the runs that share it reusing it. A setup the theory refuses — a W for which
 𝒫 ⊖ 𝒩 ⊖ KZ (19) is empty, e.g. W designed for a push beyond f_max — is an outcome, not an
 error: the row says ``status = "rejected"`` with the message, and the run counts as not survived
 (no controller exists for it). Anything else that raises propagates, so that the executor can
@@ -20,10 +21,10 @@ from typing import Any
 import numpy as np
 
 from humanoid_rmpc import __version__
-from humanoid_rmpc.app.controller import build_setup
 from humanoid_rmpc.app.runner import run
 from humanoid_rmpc.app.summary import exit_code, summarize
 from humanoid_rmpc.campaign.grid import RunSpec
+from humanoid_rmpc.campaign.setups import SetupCache
 from humanoid_rmpc.errors import ScenarioError
 from humanoid_rmpc.scenario.schema import Scenario, parse_scenario
 
@@ -34,6 +35,7 @@ FAULT_ENV = "HUMANOID_RMPC_CAMPAIGN_FAULT"
 
 MAX_ATTEMPTS = 2  # a failed run is retried once
 OnRow = Callable[[dict], None]
+SETUPS = SetupCache()  # this process's setups, shared by its runs (campaign/setups.py)
 
 # Columns every row has, after the run id and the axis values (store.py types them).
 OUTCOME_COLUMNS = (
@@ -113,7 +115,7 @@ def run_one(spec: RunSpec, record: tuple[str, ...] = (), fault: str = "") -> dic
     start = time.perf_counter()
     scenario = parse_scenario(spec.scenario_data(), name=spec.name)
     try:
-        setup = build_setup(scenario)
+        setup = SETUPS.setup(scenario)
     except ScenarioError as exc:
         return _row(
             spec,
