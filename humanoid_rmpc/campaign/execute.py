@@ -4,9 +4,10 @@ The run's scenario was validated when the campaign was expanded; here it is pars
 worker may be another machine) and built — once per distinct controller in this process
 (:mod:`humanoid_rmpc.campaign.setups`), the runs that share it reusing it. A setup the
 theory refuses — a W for which 𝒫 ⊖ 𝒩 ⊖ KZ (19) is empty, e.g. W designed for a push beyond
-f_max — is an outcome, not an error: the row says ``status = "rejected"`` with the message, and the run counts as not survived
-(no controller exists for it). Anything else that raises propagates, so that the executor can
-retry the run once and then record an error row (:func:`error_row`).
+f_max — is an outcome, not an error: the row says ``status = "rejected"`` with the message,
+and the run counts as not survived (no controller exists for it). Anything else that raises
+propagates, so that the executor can retry the run once and then record an error row
+(:func:`error_row`).
 """
 
 from __future__ import annotations
