@@ -2,6 +2,7 @@
 on a Dask LocalCluster, each into a fresh directory; prints runs/s and the 2-worker speed-up.
 
     python benchmarks/bench_campaign.py [--samples 300] [--repeat 2] [--after-start]
+        [--executors pool dask plain]
 
 The time is the driver's execution phase (this_invocation.wall_s: pool start-up included; the
 LocalCluster is started before and not counted), for the same runs in every configuration; with
@@ -100,14 +101,22 @@ def main() -> None:
         action="store_true",
         help="time the pool from its workers' start on, as the LocalCluster (started before)",
     )
+    parser.add_argument(
+        "--executors",
+        nargs="+",
+        choices=("pool", "dask", "plain"),
+        default=("pool", "dask", "plain"),
+        help="which to time (default: all three)",
+    )
     args = parser.parse_args()
     rate = "runs_per_s_started" if args.after_start else "runs_per_s"
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         path = _reduced(args.samples, folder)
         print(f"lipm_random with {args.samples} samples per scheme: {3 * args.samples} runs")
-        executors = (("pool", _pool), ("LocalCluster", _dask), ("plain processes", _plain))
-        for name, execute in executors:
+        executors = {"pool": ("pool", _pool), "dask": ("LocalCluster", _dask)}
+        executors["plain"] = ("plain processes", _plain)
+        for name, execute in (executors[e] for e in args.executors):
             rates: dict[int, list[float]] = {1: [], 2: []}
             for i in range(args.repeat):
                 for w in (1, 2):
