@@ -64,6 +64,14 @@ def uncertainty_sets(scenario: Scenario, omega: float) -> tuple[Polytope, Polyto
     return W, N
 
 
+def setup_key(scenario: Scenario) -> tuple:
+    """The parts of a scenario that :func:`build_setup` reads (the plant's kind decides whether
+    the robot's constants come from its model): two scenarios with the same key have the same
+    setup but for its ``scenario``. Keep it in step with :func:`build_setup`."""
+    s = scenario
+    return (s.robot, s.timing, s.mpc, s.uncertainty, s.plan, s.plant.kind)
+
+
 def build_setup(scenario: Scenario) -> ControllerSetup:
     """Everything a run of ``scenario`` needs; its robot constants are completed from (and
     checked against) the named robot's model first (:mod:`humanoid_rmpc.app.robot_params`)."""

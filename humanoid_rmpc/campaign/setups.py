@@ -18,22 +18,16 @@ from __future__ import annotations
 from collections import OrderedDict
 from dataclasses import replace
 
-from humanoid_rmpc.app.controller import ControllerSetup, build_setup
+from humanoid_rmpc.app.controller import ControllerSetup, build_setup, setup_key
 from humanoid_rmpc.app.robot_params import resolve_robot
 from humanoid_rmpc.scenario.schema import Scenario
 
 CAPACITY = 16  # distinct controllers kept per worker (a campaign has a few: schemes × W values)
 
 
-def controller_key(scenario: Scenario) -> tuple:
-    """The parts of a scenario that ``build_setup`` reads (the plant's kind decides whether the
-    robot's constants come from its model)."""
-    s = scenario
-    return (s.robot, s.timing, s.mpc, s.uncertainty, s.plan, s.plant.kind)
-
-
 class SetupCache:
-    """Setups by :func:`controller_key`, least recently used dropped beyond ``capacity``."""
+    """Setups by :func:`~humanoid_rmpc.app.controller.setup_key`, least recently used dropped
+    beyond ``capacity``."""
 
     def __init__(self, capacity: int = CAPACITY) -> None:
         self.capacity = capacity
@@ -41,7 +35,7 @@ class SetupCache:
         self.hits = self.misses = 0
 
     def setup(self, scenario: Scenario) -> ControllerSetup:
-        key = controller_key(scenario)
+        key = setup_key(scenario)
         cached = self._setups.get(key)
         if cached is None:
             self.misses += 1
