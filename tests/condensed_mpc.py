@@ -1,5 +1,11 @@
 """The condensed MPC QP (decision variables p_ref and RCL's w), built directly from (9): the
-formulation the capture-point one replaced, kept as an independent reference for tests."""
+formulation the capture-point one replaced, kept as an independent reference for tests.
+
+A predicted force (``data.force_offset`` v̂_b) is written here as what it is physically, without
+the effective-CoP change of variables of ``control.force_prediction``: the dynamics are forced
+by p + v̂_b, the CoPs p stay in the polygons of (19), c_d is the CoM at rest over p_d under the
+force (p_d + v̂_b), and (29) asks that the CoP holding ξ^N at rest, ξ^N − v̂_b, lie in the
+terminal polygon."""
 
 from __future__ import annotations
 
@@ -25,6 +31,9 @@ def condensed_qp(mpc: RobustMpc, data: MpcInput):
             forced[j, :, i] = np.linalg.matrix_power(A, j - i) @ B
         if rcl:
             forced[j, :, N:] = -free[j] @ mpc.margins.tube_generators
+    offset = np.zeros(2) if data.force_offset is None else np.asarray(data.force_offset)
+    # the states' part forced by v̂_b held: Σ_{i≤j} A^{j−i} B v̂_b, per axis (2 axes, N, 2)
+    pushed = np.array([forced[:, :, :N].sum(axis=2) * offset[a] for a in range(2)])
     n = 2 * n_y
     index = [
         list(range(a * N, (a + 1) * N)) + ([2 * N + a, 2 * N + 2 + a] if rcl else [])
@@ -34,11 +43,12 @@ def condensed_qp(mpc: RobustMpc, data: MpcInput):
     pick = np.eye(N, n_y)
     for a in range(2):
         com, vel = forced[:, 0, :], forced[:, 1, :]
-        c_free, v_free = free[:, 0, :] @ x0[a], free[:, 1, :] @ x0[a]
+        c_free = free[:, 0, :] @ x0[a] + pushed[a, :, 0]
+        v_free = free[:, 1, :] @ x0[a] + pushed[a, :, 1]
         Ha = 2 * (w.cop * pick.T @ pick + w.com * com.T @ com + w.com_velocity * vel.T @ vel)
         ga = 2 * (
             w.cop * pick.T @ (-data.desired_cop[:, a])
-            + w.com * com.T @ (c_free - data.desired_com[:, a])
+            + w.com * com.T @ (c_free - data.desired_com[:, a] - offset[a])
             + w.com_velocity * vel.T @ (v_free - data.desired_com_velocity[:, a])
         )
         H[np.ix_(index[a], index[a])] += Ha
@@ -55,12 +65,12 @@ def condensed_qp(mpc: RobustMpc, data: MpcInput):
     cp = np.array([1.0, 1.0 / omega])
     for hrow, hval in zip(data.terminal_polygon.H, data.terminal_polygon.h, strict=True):  # (29)
         r = np.zeros(n)
-        offset = 0.0
+        constant = 0.0  # of H_N (ξ^N − v̂_b)
         for a in range(2):
             r[index[a]] += hrow[a] * (cp @ forced[-1])
-            offset += hrow[a] * (cp @ free[-1] @ x0[a])
+            constant += hrow[a] * (cp @ (free[-1] @ x0[a] + pushed[a, -1]) - offset[a])
         rows.append(r)
-        bounds.append(hval - offset)
+        bounds.append(hval - constant)
     if rcl:  # (30)
         W = mpc.margins.tube_set
         for k in range(2):

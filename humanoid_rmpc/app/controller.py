@@ -16,6 +16,7 @@ import numpy as np
 from humanoid_rmpc.app.divergence import ReachableSupport
 from humanoid_rmpc.app.feasibility import empty_margin_error
 from humanoid_rmpc.app.robot_params import resolve_robot
+from humanoid_rmpc.control.force_prediction import ForcePrediction
 from humanoid_rmpc.control.mpc import MpcFormulation, MpcWeights, RobustMpc
 from humanoid_rmpc.control.mpc_constraints import two_sided_rows
 from humanoid_rmpc.errors import EmptySetError, ScenarioError
@@ -210,6 +211,15 @@ def build_mpc(setup: ControllerSetup) -> RobustMpc:
         relax_weight=f.relax_weight,
         formulation=f,
     )
+
+
+def force_prediction(setup: ControllerSetup) -> ForcePrediction | None:
+    """What the run's MPC predicts of the plant's force estimate (``[mpc] force_prediction``):
+    its part beyond W, or nothing (None)."""
+    s = setup.scenario
+    if s.mpc.force_prediction == "none":
+        return None
+    return ForcePrediction(setup.margins.W, s.robot.mass, setup.omega)
 
 
 def horizon_polygons(setup: ControllerSetup, t: float) -> tuple[list[Polytope], Polytope]:

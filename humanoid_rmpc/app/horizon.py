@@ -13,6 +13,7 @@ from functools import cache
 import numpy as np
 
 from humanoid_rmpc.app.controller import ControllerSetup
+from humanoid_rmpc.control.force_prediction import ForcePrediction
 from humanoid_rmpc.control.mpc import MpcInput
 from humanoid_rmpc.theory.sets import Polytope
 
@@ -25,12 +26,26 @@ def _at_rest(N: int) -> np.ndarray:
     return zero
 
 
+def predicted_offset(predict: ForcePrediction | None, plant) -> np.ndarray | None:
+    """v̂_b of the plant's current force estimate (``[mpc] force_prediction``), or None when
+    nothing is predicted (no prediction, or an estimate inside W)."""
+    if predict is None:
+        return None
+    offset = predict.offset(plant.external_force())
+    return offset if offset.any() else None
+
+
 def horizon_input(
-    state: np.ndarray, reference: np.ndarray, polygons: list[Polytope], desired: np.ndarray
+    state: np.ndarray,
+    reference: np.ndarray,
+    polygons: list[Polytope],
+    desired: np.ndarray,
+    force_offset: np.ndarray | None = None,
 ) -> MpcInput:
     """The MPC problem of a horizon: the N tightened ``polygons`` of its steps (the last one also
     terminal) and p_d at its N + 1 step times ``desired`` (N + 1, 2) [m] — p_d of steps 0 … N−1,
-    and c_d of states 1 … N, the desired CP at rest, p_d one step later."""
+    and c_d of states 1 … N, the desired CP at rest, p_d one step later; ``force_offset`` the
+    predicted force's v̂_b (None: none)."""
     return MpcInput(
         state=state,
         reference_state=reference,
@@ -39,6 +54,7 @@ def horizon_input(
         desired_cop=desired[:-1],
         desired_com=desired[1:],
         desired_com_velocity=_at_rest(len(polygons)),
+        force_offset=force_offset,
     )
 
 
@@ -52,10 +68,18 @@ class RunHorizons:
         self.desired = setup.plan.desired_cops(times)  # (periods + N + 1, 2) p_d [m]
         self.desired.setflags(write=False)
 
-    def mpc_input(self, k: int, state: np.ndarray, reference: np.ndarray) -> MpcInput:
-        """Period k's MPC problem from the measured ``state`` and the tracker's ``reference``."""
+    def mpc_input(
+        self,
+        k: int,
+        state: np.ndarray,
+        reference: np.ndarray,
+        force_offset: np.ndarray | None = None,
+    ) -> MpcInput:
+        """Period k's MPC problem from the measured ``state`` and the tracker's ``reference``
+        (and the predicted force's v̂_b, if any)."""
         N = self.horizon
-        return horizon_input(state, reference, self.polygons(k), self.desired[k : k + N + 1])
+        desired = self.desired[k : k + N + 1]
+        return horizon_input(state, reference, self.polygons(k), desired, force_offset)
 
     def polygons(self, k: int) -> list[Polytope]:
         """The N tightened polygons of period k (the last one is also the terminal one)."""

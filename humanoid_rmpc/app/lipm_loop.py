@@ -129,6 +129,7 @@ def run_lipm(
         "mpc_relaxed": relaxed[:logged],
         "mpc_cop_plan": cop_plan[:logged],
         "mpc_cp_plan": cp_plan[:logged],
+        "mpc_force_offset": np.zeros((logged, 2)),  # nothing predicted in closed form
     }
     return complete_log(setup, log), mpc_log, stop, fell, (ticks * tau if fell else None), kept
 

@@ -34,6 +34,8 @@ COLOURS: dict[str, RGB] = {
     "push_x": (255, 99, 71),
     "push_y": (65, 105, 225),
     "push_norm": (0, 185, 185),
+    "predicted_x": (255, 180, 160),  # the force the MPC predicted ([mpc] force_prediction)
+    "predicted_y": (150, 175, 245),
 }
 
 

@@ -28,9 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from humanoid_rmpc.app.controller import ControllerSetup, build_mpc
+from humanoid_rmpc.app.controller import ControllerSetup, build_mpc, force_prediction
 from humanoid_rmpc.app.divergence import divergence
-from humanoid_rmpc.app.horizon import RunHorizons
+from humanoid_rmpc.app.horizon import RunHorizons, predicted_offset
 from humanoid_rmpc.app.lipm_loop import run_lipm
 from humanoid_rmpc.app.observer import RunObserver
 from humanoid_rmpc.app.plants import make_plant
@@ -241,6 +241,7 @@ def run(
         and isinstance(plant, LipmPlant)
         and not plant.saturates
         and not observer.needs_ticks
+        and setup.scenario.mpc.force_prediction == "none"
     ):
         mpc = build_mpc(setup)
         log, mpc_log, stop, fell, fall_time, kept = run_lipm(
@@ -302,13 +303,14 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
     tracker.reset(x, x[:, 0])
     n_ticks, periods, per = loop.n_ticks, loop.periods, timing.ticks_per_mpc
     horizons = RunHorizons(setup, periods)
+    predict = force_prediction(setup)
     mpc_log: dict[str, list] = {key: [] for key in MPC_SERIES}
     stop, fell, fall_time = "completed", False, None
     kept: list[MpcInput] = []
     for k in range(periods):
         first = k * per
         t = first * timing.tau
-        data = horizons.mpc_input(k, x, tracker.reference)
+        data = horizons.mpc_input(k, x, tracker.reference, predicted_offset(predict, loop.plant))
         mpc_log["mpc_time"].append(t)
         if keep_mpc_inputs:
             kept.append(data)
@@ -319,7 +321,7 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
             stop = f"MPC failed at t = {t:.3f} s ({exc.status})"
             break
         period_rows(mpc_log, solution, setup.omega, timing.horizon)
-        tracker.reset(solution.initial_reference, solution.cop_reference[0])
+        tracker.reset(solution.initial_reference, solution.cop_reference[0], solution.force_offset)
         last = min(first + per, n_ticks)
         x, fell, fall_time, ended = loop.period(x, first, last, int(horizons.phases[k]), mpc_log)
         if progress is not None:

@@ -21,7 +21,7 @@ frozen), the fixed QP's relaxation is used.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -52,6 +52,7 @@ class FootstepAdapter:
         self.adapt = adapt
         self.plan = AdaptivePlan(s.plan, robot.foot_length, robot.foot_width, self.period)
         self.changed = False  # the plan differs from the scenario's
+        self.force_offset: np.ndarray | None = None  # v̂_b of the period being decided
         self.builder = HorizonBuilder(
             setup.margins,
             self.period,
@@ -84,7 +85,8 @@ class FootstepAdapter:
         times = t + T * np.arange(N + 1)
         phases = plan.phase_indices(times[:N])
         polygons = [self.builder.tightened(plan, int(p)) for p in phases]
-        return horizon_input(state, reference, polygons, plan.desired_cops(times))
+        data = horizon_input(state, reference, polygons, plan.desired_cops(times))
+        return data if self.force_offset is None else replace(data, force_offset=self.force_offset)
 
     def _fixed_mpc(self) -> RobustMpc:
         """The scenario's MPC while the plan is the scenario's; afterwards one whose polygons may
@@ -112,9 +114,18 @@ class FootstepAdapter:
 
     # ---- one period ---------------------------------------------------------------------------
 
-    def decide(self, t: float, state: np.ndarray, reference: np.ndarray, data=None) -> Decision:
+    def decide(
+        self,
+        t: float,
+        state: np.ndarray,
+        reference: np.ndarray,
+        data=None,
+        force_offset: np.ndarray | None = None,
+    ) -> Decision:
         """The period's MPC solution; the plan is updated in place when footsteps move.
-        ``data`` is the fixed QP's input when the caller has it (the scenario's horizons)."""
+        ``data`` is the fixed QP's input when the caller has it (the scenario's horizons, with
+        ``force_offset`` in it); ``force_offset`` v̂_b is the predicted force's (both QPs)."""
+        self.force_offset = force_offset
         mpc = self._fixed_mpc()
         data = (
             data if data is not None and not self.changed else self.fixed_input(t, state, reference)
@@ -133,7 +144,7 @@ class FootstepAdapter:
             hz = self.builder.build(plan, t)
             if not hz.variables:
                 continue
-            step = self.stepper.solve(FootstepInput(state, reference, hz))
+            step = self.stepper.solve(FootstepInput(state, reference, hz, self.force_offset))
             key = (step.relaxed, step.terminal_violation, rank, step.cost)
             if best is None or key < best[0]:
                 best = (key, plan, hz, step)
@@ -195,7 +206,7 @@ class FootstepAdapter:
             for single in singles:
                 plan = self.plan.with_steps(t, swing, float(single), a.step_double_support)
                 hz = self.builder.build(plan, t)
-                step = self.stepper.solve(FootstepInput(state, reference, hz))
+                step = self.stepper.solve(FootstepInput(state, reference, hz, self.force_offset))
                 rank = single != a.step_single_support
                 key = (step.relaxed, step.terminal_violation, rank, step.cost)
                 if best is None or key < best[0]:

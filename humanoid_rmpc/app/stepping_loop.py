@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from humanoid_rmpc.app.controller import ControllerSetup
-from humanoid_rmpc.app.horizon import RunHorizons
+from humanoid_rmpc.app.controller import ControllerSetup, force_prediction
+from humanoid_rmpc.app.horizon import RunHorizons, predicted_offset
 from humanoid_rmpc.app.run_log import MPC_SERIES, period_rows
 from humanoid_rmpc.app.stepping import FootstepAdapter
 from humanoid_rmpc.control.mpc import MpcInfeasible
@@ -40,6 +40,7 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
     adapter = FootstepAdapter(setup)
     n_ticks, periods, per = loop.n_ticks, loop.periods, timing.ticks_per_mpc
     horizons = RunHorizons(setup, periods)
+    predict = force_prediction(setup)
     # MPC_SERIES and the period's decision, an index into MODES
     mpc_log: dict[str, list] = {key: [] for key in (*MPC_SERIES, "mpc_mode")}
     events, kept = [], []
@@ -48,11 +49,12 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
         first = k * per
         t = first * timing.tau
         data = None
+        offset = predicted_offset(predict, loop.plant)
         if not adapter.changed:
-            data = horizons.mpc_input(k, x, tracker.reference)
+            data = horizons.mpc_input(k, x, tracker.reference, offset)
         mpc_log["mpc_time"].append(t)
         try:
-            decision = adapter.decide(t, x, tracker.reference, data)
+            decision = adapter.decide(t, x, tracker.reference, data, offset)
         except (MpcInfeasible, SolverError) as exc:
             mpc_log["mpc_mode"].append(0)
             period_rows(mpc_log, None, setup.omega, timing.horizon)
@@ -66,7 +68,7 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
         if decision.footsteps:
             events.append((t, decision.mode, decision.footsteps))
         loop.plan = adapter.plan
-        tracker.reset(solution.initial_reference, solution.cop_reference[0])
+        tracker.reset(solution.initial_reference, solution.cop_reference[0], solution.force_offset)
         last = min(first + per, n_ticks)
         phase = adapter.plan.phase_index(t)
         x, fell, fall_time, ended = loop.period(x, first, last, phase, mpc_log)

@@ -48,6 +48,7 @@ class FootstepInput:
     state: np.ndarray  # (2, 2) measured x^0 per axis [c, ċ]
     reference_state: np.ndarray  # (2, 2) previous reference propagated to now (OL)
     horizon: FootstepHorizon
+    force_offset: np.ndarray | None = None  # (2,) v̂_b [m] held over the horizon (MpcInput's)
 
 
 @dataclass(frozen=True)
@@ -113,12 +114,17 @@ class FootstepMpc:
     # ---- one period ----------------------------------------------------------------------
 
     def data(self, data: FootstepInput, st: Structure) -> np.ndarray:
-        """d per axis (2, n_d): [x^0, fixed soles, strides]."""
+        """d per axis (2, n_d): [x^0, fixed soles, strides]. With a predicted force the QP is
+        solved in the effective CoP p + v̂_b (``control.force_prediction``), so every sole is
+        given, and every footstep found, moved by v̂_b (strides and reach are differences)."""
         hz = data.horizon
         x0 = data.reference_state if self.scheme == "ol" else data.state
         parts = [x0]
         if len(st.fixed):
-            parts.append(np.array([hz.placements[i].position for i in st.fixed]).T)
+            soles = np.array([hz.placements[i].position for i in st.fixed])
+            if data.force_offset is not None:
+                soles = soles + data.force_offset
+            parts.append(soles.T)
         if hz.variables:
             parts.append(np.array([hz.placements[i].stride for i in hz.variables]).T)
         return np.hstack(parts)
@@ -131,7 +137,10 @@ class FootstepMpc:
         lo, hi = st.lo.copy(), st.hi.copy()
         for rows, j in st.absolute:  # a fixed double-support hull: bounds of this period
             step = data.horizon.steps[min(j, self.horizon - 1)]
-            _, lo[rows], hi[rows] = self._polygon_rows(step.polygon)
+            normals, lo[rows], hi[rows] = self._polygon_rows(step.polygon)
+            if data.force_offset is not None:
+                lo[rows] += normals @ data.force_offset
+                hi[rows] += normals @ data.force_offset
         shift = st.S @ d.ravel()
         return (st.identity, g, st.C, lo - shift, hi - shift), st, d
 
@@ -189,14 +198,18 @@ class FootstepMpc:
         violation = 0.0
         if relaxed:
             violation = float(np.max(result.z[n:], initial=0.0)) / self.relax_scale
+        cop, footsteps = out[:, :N].T, (u @ st.steps_u).T
+        if data.force_offset is not None:
+            cop, footsteps = cop - data.force_offset, footsteps - data.force_offset
         return FootstepSolution(
-            cop_reference=out[:, :N].T,
+            cop_reference=cop,
             initial_reference=predicted[0],
             predicted=predicted,
             relaxed=relaxed,
             terminal_violation=violation,
             solve_time_us=result.solve_time_us,
             iterations=result.iterations,
-            footsteps=(u @ st.steps_u).T,
+            force_offset=data.force_offset,
+            footsteps=footsteps,
             cost=float(np.vdot(residual, residual)),
         )

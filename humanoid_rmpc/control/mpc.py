@@ -47,6 +47,9 @@ class MpcInput:
     desired_cop: np.ndarray  # (N, 2) p_d for steps 0..N−1 [m]
     desired_com: np.ndarray  # (N, 2) c_d for states 1..N [m]
     desired_com_velocity: np.ndarray  # (N, 2) ċ_d for states 1..N [m/s]
+    # (2,) v̂_b [m]: the predicted force's CoP-equivalent offset beyond W, held over the horizon
+    # (``control.force_prediction``); None: nothing predicted (the paper's MPC)
+    force_offset: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -58,6 +61,7 @@ class MpcSolution:
     terminal_violation: float  # [m] max slack used (0 when not relaxed)
     solve_time_us: float  # [µs] the QP backend's call (update and solve)
     iterations: int
+    force_offset: np.ndarray | None = None  # (2,) v̂_b [m] the QP was solved with (None: none)
 
 
 class MpcInfeasible(SolverError):
@@ -153,11 +157,13 @@ class RobustMpc:
 
     def _build(self, data: MpcInput):
         x0 = self.initial_reference_offset(data)
-        g = self.cost.whitened_gradient(
-            x0, data.desired_cop, data.desired_com, data.desired_com_velocity
-        )
+        offset = data.force_offset
+        cop, com = data.desired_cop, data.desired_com
+        if offset is not None:  # solved in the effective CoP p + v̂_b (control.force_prediction)
+            cop, com = cop + offset, com + offset
+        g = self.cost.whitened_gradient(x0, cop, com, data.desired_com_velocity)
         entry = self.constraints.sequence(data.polygons, data.terminal_polygon, self._sequences)
-        lo, hi = self.constraints.bounds(entry, x0)
+        lo, hi = self.constraints.bounds(entry, x0, offset)
         return (self._identity, g, entry.C, lo, hi), entry
 
     def relaxed_problem(self, problem: tuple, entry: tuple) -> tuple[np.ndarray, ...]:
@@ -201,6 +207,8 @@ class RobustMpc:
         x0 = self.initial_reference_offset(data)
         out = (result.z[: self.n] @ self._out_u).reshape(2, -1) + x0 @ self._out_x0  # (2, 3N+2)
         cop = out[:, :N].T
+        if data.force_offset is not None:
+            cop = cop - data.force_offset
         predicted = out[:, N:].reshape(2, 2, N + 1).transpose(2, 0, 1)
         violation = 0.0
         if relaxed:
@@ -215,4 +223,5 @@ class RobustMpc:
             terminal_violation=violation,
             solve_time_us=result.solve_time_us,
             iterations=result.iterations,
+            force_offset=data.force_offset,
         )

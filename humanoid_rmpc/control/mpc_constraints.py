@@ -41,6 +41,7 @@ class Sequence(NamedTuple):
     lo: np.ndarray  # (m,)
     hi: np.ndarray  # (m,)
     first_rows: np.ndarray  # (M, 2) the normals of step 0
+    rows: np.ndarray  # (N + 1, M, 2) the normals of every step and the terminal polygon
     relaxed: dict  # the relaxed QP's C, built when first needed
     polygons: tuple  # keeps the polygons (and so their ids) alive
 
@@ -171,23 +172,31 @@ class HorizonConstraints:
             C[: N * M] = (H[:N] @ self._cop_rows).reshape(N * M, self.n)
             C[self.terminal] = H[N] @ self._terminal_rows
             C[N * M + M :] = self._tail
-            shaped = cache[shapes] = (C, H[0], {})
+            shaped = cache[shapes] = (C, H[0], {}, H)
         lo = np.concatenate([self._lo[slots].ravel(), self._tail_lo])
         hi = np.concatenate([self._hi[slots].ravel(), self._tail_hi])
         if len(cache) >= CACHE_SIZE:
             cache.clear()
             cache[shapes] = shaped
         entry = cache[key] = Sequence(
-            shaped[0], lo, hi, shaped[1], shaped[2], (*polygons, terminal)
+            shaped[0], lo, hi, shaped[1], shaped[3], shaped[2], (*polygons, terminal)
         )
         return entry
 
-    def bounds(self, entry: Sequence, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(l, u) of this period: step 0's rows less H_0 p^0's x^0 part."""
+    def bounds(
+        self, entry: Sequence, x0: np.ndarray, offset: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(l, u) of this period: step 0's rows less H_0 p^0's x^0 part; with a predicted
+        force's ``offset`` v̂_b (2,) [m], every polygon of (19) and (29) moved by it (its rows
+        bound the effective CoP p + v̂_b, and the terminal CP that it holds at rest)."""
         shift = entry.first_rows @ (x0 @ self._cop0_x0)
         lo, hi = entry.lo.copy(), entry.hi.copy()
         lo[: self.max_rows] -= shift
         hi[: self.max_rows] -= shift
+        if offset is not None:
+            moved = (entry.rows @ offset).ravel()  # padding rows are zero: they stay put
+            lo[: len(moved)] += moved
+            hi[: len(moved)] += moved
         return lo, hi
 
     def relaxed(self, entry: Sequence) -> np.ndarray:

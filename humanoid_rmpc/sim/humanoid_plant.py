@@ -178,6 +178,10 @@ class HumanoidPlant:
     def measure(self) -> Measurement:
         return self._measurement
 
+    def external_force(self) -> np.ndarray:
+        """f̂ (2,) [N], horizontal, world: the momentum observer's estimate of the last step."""
+        return self.observer.force[:2].copy()
+
     @property
     def q(self) -> np.ndarray:
         """Pinocchio configuration of the last measurement."""

@@ -23,6 +23,7 @@ import numpy as np
 
 from humanoid_rmpc.sim.plant import Measurement, TickCommand
 from humanoid_rmpc.theory.lipm import lipm_matrices, push_to_uncertainty
+from humanoid_rmpc.theory.nearest import nearest_point
 
 
 class LipmPlant:
@@ -48,6 +49,7 @@ class LipmPlant:
         self.state[:, 0] = np.asarray(initial_com, dtype=float)[:2]
         self.time = 0.0
         self._cop: np.ndarray | None = None
+        self._push = np.zeros(2)  # [N] the push of the last step
         self._fell = False
         self.model_error = model_error  # (lo (2,), hi (2,)) box of g [m], or None
         self._rng = np.random.default_rng(seed)
@@ -83,7 +85,13 @@ class LipmPlant:
             fell=self._fell,
         )
 
+    def external_force(self) -> np.ndarray:
+        """f̂ (2,) [N]: the push of the last step, exactly (the LIPM has nothing else to
+        observe; the full body's momentum observer is as exact, one MuJoCo step late)."""
+        return self._push.copy()
+
     def step(self, command: TickCommand, push_force: np.ndarray) -> Measurement:
+        self._push[:] = push_force[:2]
         v = push_to_uncertainty(push_force, self.mass, self.omega)
         self._cop = np.asarray(command.cop, dtype=float) + self.draw_errors(1)[0]
         if self.saturates:
@@ -94,15 +102,3 @@ class LipmPlant:
         if -command.support.signed_distance(capture_point) > self.divergence:
             self._fell = True
         return self.measure()
-
-
-def nearest_point(polygon, point: np.ndarray) -> np.ndarray:
-    """The point of a convex polygon nearest to ``point`` (2,) [m] (itself when inside)."""
-    if np.all(polygon.H @ point <= polygon.h):
-        return point
-    verts = polygon.vertices()
-    ends = np.roll(verts, -1, axis=0)
-    edges = ends - verts
-    share = np.clip(((point - verts) * edges).sum(axis=1) / (edges * edges).sum(axis=1), 0.0, 1.0)
-    closest = verts + share[:, None] * edges
-    return closest[np.argmin(((closest - point) ** 2).sum(axis=1))]

@@ -53,3 +53,8 @@ class Plant(Protocol):
     def step(self, command: TickCommand, push_force: np.ndarray) -> Measurement:
         """Advance one τ with ``push_force`` (2,) [N] applied horizontally at the CoM."""
         ...
+
+    def external_force(self) -> np.ndarray:
+        """The plant's estimate of the horizontal external force during its last step (2,) [N]
+        (what ``[mpc] force_prediction`` predicts)."""
+        ...

@@ -36,6 +36,7 @@ Entity tree (metres, world frame x forward, y left, z up):
     plots/support_margin/cop     signed distance of the CoP to 𝒫 [m], > 0 inside
     plots/solver/{mpc_solve_us,mpc_relaxed,wbc_solve_us}  [µs]
     plots/push/{x,y,norm}        [N]
+    plots/push/predicted_{x,y}   [N] the force the MPC predicted, per period (force_prediction)
     plots/contacts/<side>        f_x, f_y, f_z [N] and τ_z [N·m] about the foot's CoP
     plots/joints/{position,torque}  one series per actuated joint [rad], [N·m]
 """
@@ -81,7 +82,14 @@ __all__ = [
     "record_run",
 ]
 APPLICATION_ID = "humanoid_rmpc"
-MPC_KEYS = ("mpc_time", "mpc_solve_us", "mpc_relaxed", "mpc_cop_plan", "mpc_cp_plan")
+MPC_KEYS = (
+    "mpc_time",
+    "mpc_solve_us",
+    "mpc_relaxed",
+    "mpc_cop_plan",
+    "mpc_cp_plan",
+    "mpc_force_offset",
+)
 
 
 class Recorder:

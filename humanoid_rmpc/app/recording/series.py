@@ -51,6 +51,9 @@ def style_series(
     )
     for key in ("x", "y", "norm"):
         style_scalars(rec, f"plots/push/{key}", f"push f_{key} [N]", rgb(f"push_{key}"))
+    for key in ("x", "y"):  # [mpc] force_prediction: logged only when something was predicted
+        label = f"predicted f_{key} beyond W [N]"
+        style_scalars(rec, f"plots/push/predicted_{key}", label, rgb(f"predicted_{key}"), True)
     if not full_body:
         return
     style_scalars(rec, "plots/solver/wbc_solve_us", "whole-body QP [µs]", rgb("wbc_solve"))
@@ -106,6 +109,11 @@ def log_series(rec: rr.RecordingStream, setup, log: dict, mpc: dict) -> None:
     push = log["push"]
     for key, values in (("x", push[:, 0]), ("y", push[:, 1]), ("norm", np.hypot(*push.T))):
         send_scalars(rec, f"plots/push/{key}", t, values)
+    offset = np.asarray(mpc.get("mpc_force_offset", np.zeros((0, 2))), dtype=float).reshape(-1, 2)
+    if offset.any():  # the force the MPC predicted, −mω² v̂_b, per period
+        predicted = offset * -(setup.scenario.robot.mass * setup.omega**2)
+        for axis, key in enumerate(("x", "y")):
+            send_scalars(rec, f"plots/push/predicted_{key}", mpc_t, predicted[:, axis])
     if "sole_force" in log:
         for i, side in enumerate(SIDES):
             wrench = np.column_stack([log["sole_force"][:, i], log["sole_moment_z"][:, i]])

@@ -62,6 +62,14 @@ class MpcParams:
         why="an exact penalty must exceed the rows' multipliers (order 1 for unit weights); "
         "beyond 1e8 it swamps the tracking terms in double precision",
     )
+    force_prediction: str = choice(
+        "force_prediction",
+        ("none", "beyond_w"),
+        "none",
+        meaning="what the MPC predicts of the plant's external-force estimate f̂, held over the "
+        "horizon: nothing (the paper), or its part beyond W (a push inside W changes nothing; "
+        "the tube rejects the rest, which lies in W: control.force_prediction)",
+    )
     solver: str = choice(
         "solver",
         SOLVERS,
