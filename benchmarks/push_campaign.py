@@ -72,6 +72,7 @@ def one_run(
         "scenario": s.name,
         "plant": s.plant.kind,
         "mode": mode,
+        "force_prediction": s.mpc.force_prediction,
         "force_n": force,
         "push_s": push,
         "impulse_ns": force * push,

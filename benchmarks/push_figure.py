@@ -6,7 +6,8 @@ Figure: one panel per push direction, the share of runs of that direction and im
 at the end (no fall, no divergence; ``--metric survived``: exit code 0, the CoP also inside
 the planned support polygon at every tick) against the push impulse [N·s], fixed (dashed) and
 adapted (solid) footsteps, one colour per scenario and plant. Table (markdown, stdout): per
-campaign, impulse and mode, the runs up (and exiting 0) out of those run, per direction.
+campaign, impulse and mode, the runs up (and exiting 0) out of those run, per direction. Runs made
+with `[mpc] force_prediction` (another controller) are left out.
 """
 
 from __future__ import annotations
@@ -31,6 +32,8 @@ def load(paths: list[Path], metric: str) -> dict:
     for path in paths:
         for line in path.read_text().splitlines():
             r = json.loads(line)
+            if r.get("force_prediction", "none") != "none":  # another controller: not mixed in
+                continue
             cell = out[(r["scenario"], r["plant"])][
                 (r["mode"], r["impulse_ns"], r["direction_deg"])
             ]

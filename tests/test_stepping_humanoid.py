@@ -64,3 +64,22 @@ def test_full_body_recovery_step_beyond_w():
     targets = np.array([plan.contact_targets(ti).right.position for ti in t[swing]])
     error = np.linalg.norm(soles["right"][swing] - targets, axis=1)
     assert error.max() < 0.02  # [m] the sole follows its retargeted path
+
+
+def test_full_body_sustained_lateral_push_survived_with_the_force_predicted():
+    """walk_push_stepping pushed to the right with 80 N for 1 s (80 N·s, 1.6 f_max) from
+    t = 3.895 s, as the sustained-push campaign does (docs/campaigns/). Adaptation alone falls:
+    the MPC plans for v ∈ W around zero while the capture point runs out under the push. With
+    the momentum observer's estimate predicted beyond W (``mpc.force_prediction``) the robot
+    walks on, its measured CoP in the support polygon at every tick."""
+    push = ["disturbance[0].start_s=3.895", "disturbance[0].end_s=4.895"]
+    push.append("disturbance[0].force_n=[0.0, -80.0]")
+    alone = api.simulate(api.load("walk_push_stepping", push, duration=7.9))
+    assert alone.summary["fell"]
+    predicted = api.simulate(
+        api.load("walk_push_stepping", [*push, "mpc.force_prediction=beyond_w"], duration=7.9)
+    )
+    assert predicted.exit_code == 0, predicted.summary["stop_reason"]
+    assert predicted.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
+    offsets = np.asarray(predicted.log["mpc_force_offset"])
+    assert offsets[:, 1].max() > 0.05  # v̂_b: the 80 N less W, along +y
