@@ -430,3 +430,26 @@ def test_adaptation_records_planned_and_adapted_footsteps_and_the_retargeted_swi
     phase = result.setup.plan.phases[3]  # the right swing moved by the push
     after = np.searchsorted(t, ns(phase.end + 0.05))
     np.testing.assert_allclose(xyz[after, :2], [phase.land.x, phase.land.y], atol=F32)
+
+
+def test_the_predicted_force_is_recorded_beside_the_push(tmp_path):
+    """walk_push_sustained on the LIPM: plots/push/predicted_y is the force the MPC predicted
+    each period (the 80 N less W's 35.6 N, at the periods whose estimate saw the push), and a run
+    that predicts nothing records no such series."""
+    from humanoid_rmpc import api
+
+    scenario = api.load(
+        "walk_push_sustained", ["plant.cop_saturation=true"], plant="lipm", duration=6.0
+    )
+    result = run(build_setup(scenario))
+    path = tmp_path / "predicted.rrd"
+    record_run(result, path)
+    t, predicted = scalars(Recording(path), "/plots/push/predicted_y")
+    mpc_t = np.asarray(result.log["mpc_time"])
+    np.testing.assert_array_equal(t, ns(mpc_t))
+    pushed = (mpc_t > 3.85) & (mpc_t < 4.85)  # 3.9 … 4.8 s: the estimate is of the tick before
+    np.testing.assert_allclose(predicted[pushed], -(80.0 - 35.6), atol=1e-3)
+    assert not predicted[~pushed].any()
+    record_run(run(build_setup(api.load("walk_forward", [], plant="lipm", duration=2.0))), path)
+    styled = Recording(path).chunks["/plots/push/predicted_y"]
+    assert all(chunk.is_static for chunk in styled)  # its style only, no values
