@@ -1,11 +1,11 @@
 """The condensed MPC QP (decision variables p_ref and RCL's w), built directly from (9): the
 formulation the capture-point one replaced, kept as an independent reference for tests.
 
-A predicted force (``data.force_offset`` v̂_b) is written here as what it is physically, without
-the effective-CoP change of variables of ``control.force_prediction``: the dynamics are forced
-by p + v̂_b, the CoPs p stay in the polygons of (19), c_d is the CoM at rest over p_d under the
-force (p_d + v̂_b), and (29) asks that the CoP holding ξ^N at rest, ξ^N − v̂_b, lie in the
-terminal polygon."""
+A predicted force (``data.force_offset``, v̂_b^j per step and v̂_b^N at the end) is written here
+as what it is physically, without the effective-CoP change of variables of
+``control.force_prediction``: the dynamics are forced by p^j + v̂_b^j, the CoPs p stay in the
+polygons of (19), c_d^j is the CoM at rest over p_d under the force (p_d + v̂_b^j), and (29)
+asks that the CoP holding ξ^N at rest, ξ^N − v̂_b^N, lie in the terminal polygon."""
 
 from __future__ import annotations
 
@@ -31,9 +31,9 @@ def condensed_qp(mpc: RobustMpc, data: MpcInput):
             forced[j, :, i] = np.linalg.matrix_power(A, j - i) @ B
         if rcl:
             forced[j, :, N:] = -free[j] @ mpc.margins.tube_generators
-    offset = np.zeros(2) if data.force_offset is None else np.asarray(data.force_offset)
-    # the states' part forced by v̂_b held: Σ_{i≤j} A^{j−i} B v̂_b, per axis (2 axes, N, 2)
-    pushed = np.array([forced[:, :, :N].sum(axis=2) * offset[a] for a in range(2)])
+    offset = np.zeros((N + 1, 2)) if data.force_offset is None else np.asarray(data.force_offset)
+    # the states' part forced by v̂_b: x^{j+1} gets Σ_{i≤j} A^{j−i} B v̂_b^i, per axis (2, N, 2)
+    pushed = np.array([forced[:, :, :N] @ offset[:N, a] for a in range(2)])
     n = 2 * n_y
     index = [
         list(range(a * N, (a + 1) * N)) + ([2 * N + a, 2 * N + 2 + a] if rcl else [])
@@ -48,7 +48,7 @@ def condensed_qp(mpc: RobustMpc, data: MpcInput):
         Ha = 2 * (w.cop * pick.T @ pick + w.com * com.T @ com + w.com_velocity * vel.T @ vel)
         ga = 2 * (
             w.cop * pick.T @ (-data.desired_cop[:, a])
-            + w.com * com.T @ (c_free - data.desired_com[:, a] - offset[a])
+            + w.com * com.T @ (c_free - data.desired_com[:, a] - offset[1:, a])
             + w.com_velocity * vel.T @ (v_free - data.desired_com_velocity[:, a])
         )
         H[np.ix_(index[a], index[a])] += Ha
@@ -68,7 +68,7 @@ def condensed_qp(mpc: RobustMpc, data: MpcInput):
         constant = 0.0  # of H_N (ξ^N − v̂_b)
         for a in range(2):
             r[index[a]] += hrow[a] * (cp @ forced[-1])
-            constant += hrow[a] * (cp @ (free[-1] @ x0[a] + pushed[a, -1]) - offset[a])
+            constant += hrow[a] * (cp @ (free[-1] @ x0[a] + pushed[a, -1]) - offset[N, a])
         rows.append(r)
         bounds.append(hval - constant)
     if rcl:  # (30)

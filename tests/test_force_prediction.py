@@ -53,6 +53,14 @@ def test_the_prediction_is_the_part_of_the_estimate_beyond_w(W):
     assert inside >= 10 and outside >= 200
 
 
+def test_the_prediction_is_held_over_the_horizon():
+    """v̂_b at every step and at the end, each period anew; nothing inside W."""
+    predict = ForcePrediction(push_disc(35.6, MASS, OMEGA), MASS, OMEGA, N)
+    out = predict.horizon_offsets(np.array([0.0, 80.0]))
+    np.testing.assert_array_equal(out, np.tile(predict.offset(np.array([0.0, 80.0])), (N + 1, 1)))
+    assert out[0, 1] < -0.05 and predict.horizon_offsets(np.array([20.0, 0.0])) is None
+
+
 def _walk(scenario_data, scheme="rcl", **adapt):
     """walk_forward on the LIPM with W for 20 N (soles wide enough to shift), no pushes."""
     data = scenario_data("walk_forward")
@@ -77,19 +85,30 @@ def walk_inputs():
     return setup, run(setup, keep_mpc_inputs=True).mpc_inputs
 
 
-# CoP-equivalent offsets v̂_b [m] (a force beyond W along −y, +x, and both)
-OFFSETS = [np.array([0.0, -0.004]), np.array([0.006, 0.0]), np.array([-0.003, 0.003])]
+N = 16  # walk_forward's horizon
+
+
+def _held(offset, steps=N + 1):
+    """v̂_b per step (N + 1, 2): ``offset`` for the first ``steps``, zero after."""
+    out = np.zeros((N + 1, 2))
+    out[:steps] = offset
+    return out
+
+
+# CoP-equivalent offsets v̂_b [m] per step (a force beyond W along −y held over the horizon,
+# along +x for 3 steps, and both ways for 8)
+OFFSETS = [_held([0.0, -0.004]), _held([0.006, 0.0], 3), _held([-0.003, 0.003], 8)]
 
 
 @pytest.mark.parametrize("scheme", ["ol", "cl", "rcl"])
-@pytest.mark.parametrize("offset", OFFSETS, ids=["y", "x", "xy"])
+@pytest.mark.parametrize("offset", OFFSETS, ids=["y held", "x for 3 steps", "xy for 8 steps"])
 def test_the_qp_with_a_predicted_force_is_the_physical_condensed_qp(
     scenario_data, walk_inputs, scheme, offset
 ):
     """Solved in the effective CoP, the QP must equal the condensed QP written physically (the
-    states forced by p + v̂_b, p in the unmoved tightened polygons, ξ^N − v̂_b in the terminal
-    one); its predicted states follow (9) forced by p_ref + v̂_b, and its CoPs are in the
-    polygons themselves."""
+    states forced by p^j + v̂_b^j, p in the unmoved tightened polygons, ξ^N − v̂_b^N in the
+    terminal one); its predicted states follow (9) forced by p_ref + v̂_b, and its CoPs are in
+    the polygons themselves."""
     setup = _walk(scenario_data, scheme)
     mpc = build_mpc(setup)
     mpc.on_infeasible = "fail"
@@ -113,7 +132,7 @@ def test_the_qp_with_a_predicted_force_is_the_physical_condensed_qp(
             assert np.all(polygon.H @ sol.cop_reference[j] <= polygon.h + 1e-7)
             np.testing.assert_allclose(
                 sol.predicted[j + 1],
-                sol.predicted[j] @ A.T + np.outer(sol.cop_reference[j] + offset, B),
+                sol.predicted[j] @ A.T + np.outer(sol.cop_reference[j] + offset[j], B),
                 atol=1e-12,
             )
     assert solved >= 8
@@ -127,10 +146,10 @@ def test_the_footstep_qp_predicts_the_same_force(scenario_data, walk_inputs):
     free = FootstepAdapter(_walk(scenario_data, freeze_s=0.2))
     setup = free.setup
     A, B = lipm_matrices(setup.omega, setup.scenario.timing.mpc_period)
-    offset = np.array([0.002, -0.005])
     with_variables = 0
     for k, data in enumerate(walk_inputs[1][:80:4]):
         t = 0.1 * 4 * k
+        offset = _held([0.002, -0.005], 1 + k % (N + 1))
         hz = frozen.builder.build(frozen.plan, t)
         assert not hz.variables
         step = frozen.stepper.solve(FootstepInput(data.state, data.reference_state, hz, offset))
@@ -149,7 +168,7 @@ def test_the_footstep_qp_predicts_the_same_force(scenario_data, walk_inputs):
             assert np.all(support.polygon.H @ p <= support.polygon.h + 1e-7)
             np.testing.assert_allclose(
                 sol.predicted[j + 1],
-                sol.predicted[j] @ A.T + np.outer(sol.cop_reference[j] + offset, B),
+                sol.predicted[j] @ A.T + np.outer(sol.cop_reference[j] + offset[j], B),
                 atol=1e-12,
             )
         for i, f in where.items():

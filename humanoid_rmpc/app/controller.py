@@ -219,7 +219,7 @@ def force_prediction(setup: ControllerSetup) -> ForcePrediction | None:
     s = setup.scenario
     if s.mpc.force_prediction == "none":
         return None
-    return ForcePrediction(setup.margins.W, s.robot.mass, setup.omega)
+    return ForcePrediction(setup.margins.W, s.robot.mass, setup.omega, s.timing.horizon)
 
 
 def horizon_polygons(setup: ControllerSetup, t: float) -> tuple[list[Polytope], Polytope]:

@@ -27,12 +27,11 @@ def _at_rest(N: int) -> np.ndarray:
 
 
 def predicted_offset(predict: ForcePrediction | None, plant) -> np.ndarray | None:
-    """v̂_b of the plant's current force estimate (``[mpc] force_prediction``), or None when
-    nothing is predicted (no prediction, or an estimate inside W)."""
+    """v̂_b over the horizon (N + 1, 2) of the plant's current force estimate (``[mpc]
+    force_prediction``), or None when nothing is predicted (no prediction, or inside W)."""
     if predict is None:
         return None
-    offset = predict.offset(plant.external_force())
-    return offset if offset.any() else None
+    return predict.horizon_offsets(plant.external_force())
 
 
 def horizon_input(

@@ -26,7 +26,7 @@ TICK_SERIES = {
 RECORDED = ("time", "com", "com_velocity", "cop", "cop_command", "push", "reference")
 # Per MPC period (index mpc_time): the QP's solve time, whether (29) was relaxed, its plan over
 # the horizon: p_ref^0..N−1 and ξ_ref^0..N of the predicted x_ref^j (NaN when it failed), and
-# the predicted force's CoP-equivalent offset v̂_b [m] it was solved with (``[mpc]
+# the predicted force's CoP-equivalent offset v̂_b [m] of its step 0 (``[mpc]
 # force_prediction``; zero when nothing was predicted).
 MPC_SERIES = (
     "mpc_time",
@@ -47,7 +47,7 @@ def period_rows(mpc_log: dict[str, list], solution, omega: float, N: int) -> Non
     else:
         mpc_log["mpc_solve_us"].append(solution.solve_time_us)
         mpc_log["mpc_relaxed"].append(solution.relaxed)
-    offset = None if solution is None else solution.force_offset
+    offset = None if solution is None else solution.applied_offset
     mpc_log["mpc_force_offset"].append(np.zeros(2) if offset is None else offset.copy())
     plan_rows(mpc_log, solution, omega, N)
 

@@ -321,7 +321,9 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
             stop = f"MPC failed at t = {t:.3f} s ({exc.status})"
             break
         period_rows(mpc_log, solution, setup.omega, timing.horizon)
-        tracker.reset(solution.initial_reference, solution.cop_reference[0], solution.force_offset)
+        tracker.reset(
+            solution.initial_reference, solution.cop_reference[0], solution.applied_offset
+        )
         last = min(first + per, n_ticks)
         x, fell, fall_time, ended = loop.period(x, first, last, int(horizons.phases[k]), mpc_log)
         if progress is not None:

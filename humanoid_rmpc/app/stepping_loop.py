@@ -68,7 +68,9 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
         if decision.footsteps:
             events.append((t, decision.mode, decision.footsteps))
         loop.plan = adapter.plan
-        tracker.reset(solution.initial_reference, solution.cop_reference[0], solution.force_offset)
+        tracker.reset(
+            solution.initial_reference, solution.cop_reference[0], solution.applied_offset
+        )
         last = min(first + per, n_ticks)
         phase = adapter.plan.phase_index(t)
         x, fell, fall_time, ended = loop.period(x, first, last, phase, mpc_log)

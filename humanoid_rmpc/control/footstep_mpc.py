@@ -48,7 +48,7 @@ class FootstepInput:
     state: np.ndarray  # (2, 2) measured x^0 per axis [c, ċ]
     reference_state: np.ndarray  # (2, 2) previous reference propagated to now (OL)
     horizon: FootstepHorizon
-    force_offset: np.ndarray | None = None  # (2,) v̂_b [m] held over the horizon (MpcInput's)
+    force_offset: np.ndarray | None = None  # (N + 1, 2) v̂_b [m] per step (MpcInput's)
 
 
 @dataclass(frozen=True)
@@ -94,13 +94,15 @@ class FootstepMpc:
 
     # ---- structure -----------------------------------------------------------------------
 
-    def structure(self, horizon: FootstepHorizon) -> Structure:
-        """The matrices of this horizon's structure (built on first sight)."""
-        entry = self._structures.get(horizon.key)
+    def structure(self, horizon: FootstepHorizon, offsets: bool = False) -> Structure:
+        """The matrices of this horizon's structure (built on first sight), with data columns
+        for a predicted force's offsets when ``offsets``."""
+        key = (horizon.key, offsets)
+        entry = self._structures.get(key)
         if entry is None:
             if len(self._structures) >= CACHE_SIZE:
                 self._structures.clear()
-            entry = self._structures[horizon.key] = build_structure(
+            entry = self._structures[key] = build_structure(
                 horizon,
                 self.maps,
                 self.weights,
@@ -108,39 +110,34 @@ class FootstepMpc:
                 self.tube,
                 self._out_y,
                 self._polygon_rows,
+                offsets,
             )
         return entry
 
     # ---- one period ----------------------------------------------------------------------
 
     def data(self, data: FootstepInput, st: Structure) -> np.ndarray:
-        """d per axis (2, n_d): [x^0, fixed soles, strides]. With a predicted force the QP is
-        solved in the effective CoP p + v̂_b (``control.force_prediction``), so every sole is
-        given, and every footstep found, moved by v̂_b (strides and reach are differences)."""
+        """d per axis (2, n_d): [x^0, fixed soles, strides (, v̂_b^0 … v̂_b^N)]."""
         hz = data.horizon
         x0 = data.reference_state if self.scheme == "ol" else data.state
         parts = [x0]
         if len(st.fixed):
-            soles = np.array([hz.placements[i].position for i in st.fixed])
-            if data.force_offset is not None:
-                soles = soles + data.force_offset
-            parts.append(soles.T)
+            parts.append(np.array([hz.placements[i].position for i in st.fixed]).T)
         if hz.variables:
             parts.append(np.array([hz.placements[i].stride for i in hz.variables]).T)
+        if data.force_offset is not None:
+            parts.append(np.asarray(data.force_offset).T)
         return np.hstack(parts)
 
     def build(self, data: FootstepInput) -> tuple:
         """The whitened QP (H = I, g, C, l, u) of this period, and its structure."""
-        st = self.structure(data.horizon)
+        st = self.structure(data.horizon, data.force_offset is not None)
         d = self.data(data, st)
         g = (st.Gw @ d.T).T.ravel()
         lo, hi = st.lo.copy(), st.hi.copy()
         for rows, j in st.absolute:  # a fixed double-support hull: bounds of this period
             step = data.horizon.steps[min(j, self.horizon - 1)]
-            normals, lo[rows], hi[rows] = self._polygon_rows(step.polygon)
-            if data.force_offset is not None:
-                lo[rows] += normals @ data.force_offset
-                hi[rows] += normals @ data.force_offset
+            _, lo[rows], hi[rows] = self._polygon_rows(step.polygon)
         shift = st.S @ d.ravel()
         return (st.identity, g, st.C, lo - shift, hi - shift), st, d
 
@@ -198,9 +195,9 @@ class FootstepMpc:
         violation = 0.0
         if relaxed:
             violation = float(np.max(result.z[n:], initial=0.0)) / self.relax_scale
-        cop, footsteps = out[:, :N].T, (u @ st.steps_u).T
+        cop = out[:, :N].T  # effective CoPs p + v̂_b when a force is predicted
         if data.force_offset is not None:
-            cop, footsteps = cop - data.force_offset, footsteps - data.force_offset
+            cop = cop - data.force_offset[:-1]
         return FootstepSolution(
             cop_reference=cop,
             initial_reference=predicted[0],
@@ -210,6 +207,6 @@ class FootstepMpc:
             solve_time_us=result.solve_time_us,
             iterations=result.iterations,
             force_offset=data.force_offset,
-            footsteps=footsteps,
+            footsteps=(u @ st.steps_u).T,
             cost=float(np.vdot(residual, residual)),
         )

@@ -3,7 +3,8 @@ structure: what depends only on which soles support which step, which are variab
 sole shapes, built once per structure.
 
 Per axis a the variables are y_a = [ξ_a (N), w_a (2, RCL), f_a (F)] and the data
-d_a = [x^0_a (2), the fixed soles' coordinates (Q), the planned strides (F)]. Every cost residual
+d_a = [x^0_a (2), the fixed soles' coordinates (Q), the planned strides (F)] (and a predicted
+force's v̂_b^0 … v̂_b^N (N + 1), when there is one). Every cost residual
 is a row over (y_a, d_a) (weighted by the square root of its weight):
 
 - CoP: p^j − Σ λ_i f_i (the desired CoP follows the feet), α1;
@@ -76,17 +77,28 @@ def build_structure(
     tube: tuple | None,
     out_y: np.ndarray,
     rows: RowCache,
+    offsets: bool = False,
 ) -> Structure:
     """The matrices of the footstep QP for one horizon structure. ``maps`` are the axis maps
     of the scheme (with RCL's tube generators), ``tube`` the two-sided rows of W_t (RCL, else
-    None), ``out_y`` the outputs (p, c, ċ) over [ξ, w] of one axis."""
+    None), ``out_y`` the outputs (p, c, ċ) over [ξ, w] of one axis. With ``offsets`` the data
+    end with a predicted force's v̂_b^0 … v̂_b^N (``control.force_prediction``): the variables'
+    CoPs are the effective ones, p_e = p + v̂_b, and every CoP term of the cost and the
+    constraints (and c_d, the CoM at rest over p_d under the force) reads p = p_e − v̂_b."""
     N = len(hz.steps)
     n_w, w = maps.n_y - N, weights
     variables = hz.variables
     fixed = np.array([i for i, p in enumerate(hz.placements) if not p.variable], dtype=int)
     F, Q = len(variables), len(fixed)
-    n_y, n_d = N + n_w + F, 2 + Q + F
+    n_y, n_d = N + n_w + F, 2 + Q + F + (N + 1 if offsets else 0)
     k = N + n_w
+
+    def force(j):  # −v̂_b^j as a row over d_a (zero without offsets)
+        rd = np.zeros(n_d)
+        if offsets:
+            rd[2 + Q + F + j] = -1.0
+        return rd
+
     var_col = {i: k + c for c, i in enumerate(variables)}
     fixed_col = {int(i): 2 + c for c, i in enumerate(fixed)}
 
@@ -114,10 +126,10 @@ def build_structure(
     anchors = [anchor(s) for s in hz.steps]
     for j in range(N):
         py, pd = state_row(maps.cop[j])
-        residual(w.cop, (py - anchors[j][0], pd - anchors[j][1]))
+        residual(w.cop, (py - anchors[j][0], pd - anchors[j][1] + force(j)))
         cy, cd = state_row(maps.com[j + 1])
         nxt = anchors[min(j + 1, N - 1)]
-        residual(w.com, (cy - nxt[0], cd - nxt[1]))
+        residual(w.com, (cy - nxt[0], cd - nxt[1] + force(j + 1)))
         residual(w.com_velocity, state_row(maps.com_velocity[j + 1]))
     for c, i in enumerate(variables):
         ry, rd = np.zeros(n_y), np.zeros(n_d)
@@ -148,6 +160,7 @@ def build_structure(
     for j, step in enumerate(hz.steps):
         normals, row_lo, row_hi = rows(step.polygon)
         py, pd = state_row(maps.cop[j])
+        pd = pd + force(j)
         if step.relative:
             py, pd = py - anchors[j][0], pd - anchors[j][1]
         else:
@@ -156,8 +169,8 @@ def build_structure(
         count += len(normals)
     last = hz.steps[-1]
     normals, row_lo, row_hi = rows(last.polygon)
-    ty, td = np.zeros(n_y), np.zeros(n_d)
-    ty[N - 1] = 1.0  # ξ^N
+    ty, td = np.zeros(n_y), force(N)
+    ty[N - 1] = 1.0  # ξ^N (− v̂_b^N: the CoP that holds it at rest)
     if last.relative:
         ty, td = ty - anchors[-1][0], td - anchors[-1][1]
     else:

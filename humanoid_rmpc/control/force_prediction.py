@@ -19,6 +19,14 @@ MPC of :mod:`~humanoid_rmpc.control.mpc` is solved in p_e: every CoP-side quanti
 which under the force is p_d + v̂_b), the state does not, and the CoP sent on is p_e − v̂_b. The
 tracking reference (9) is integrated with p_e (``control.tracking``), so x − x_ref follows the
 tube dynamics driven by v − v̂_b.
+
+How long the force is predicted to last is a model: the QPs take v̂_b per step of the horizon,
+v̂_b^0 … v̂_b^{N−1}, and at the terminal state, v̂_b^N. Here it is held over all of them (the
+constant disturbance of offset-free MPC). Measured on the LIPM (README), a prediction lasting
+as long again as the push had lasted (one step at first) did no better on 0.2 s pushes and lost
+the sustained ones; what costs the short pushes is elsewhere: a predicted push is planned
+against, with the CoP inside the tightened polygons, while an unpredicted one is rejected by the
+tracking feedback, which uses the margin KZ (and, saturating, the whole sole) against it.
 """
 
 from __future__ import annotations
@@ -29,15 +37,20 @@ from humanoid_rmpc.theory.lipm import push_to_uncertainty
 from humanoid_rmpc.theory.nearest import nearest_point
 from humanoid_rmpc.theory.sets import Polytope
 
-ZERO = np.zeros(2)
-ZERO.setflags(write=False)
-
 
 class ForcePrediction:
-    """v̂_b of an estimate f̂ for one (W, m, ω)."""
+    """v̂_b of an estimate f̂ for one (W, m, ω), held over a horizon of N steps."""
 
-    def __init__(self, W: Polytope, mass: float, omega: float) -> None:
-        self.W, self.mass, self.omega = W, mass, omega
+    def __init__(self, W: Polytope, mass: float, omega: float, horizon: int = 1) -> None:
+        self.W, self.mass, self.omega, self.horizon = W, mass, omega, horizon
+
+    def horizon_offsets(self, force: np.ndarray) -> np.ndarray | None:
+        """v̂_b at steps 0 … N−1 and at the terminal state (N + 1, 2) [m] for this period's
+        estimate ``force`` (2,) [N], or None when it lies inside W (nothing predicted)."""
+        offset = self.offset(force)
+        if not offset.any():
+            return None
+        return np.tile(offset, (self.horizon + 1, 1))
 
     def offset(self, force: np.ndarray) -> np.ndarray:
         """v̂_b (2,) [m] of the horizontal estimate ``force`` (2,) [N]; zero inside W."""

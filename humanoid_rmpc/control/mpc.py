@@ -47,8 +47,8 @@ class MpcInput:
     desired_cop: np.ndarray  # (N, 2) p_d for steps 0..N−1 [m]
     desired_com: np.ndarray  # (N, 2) c_d for states 1..N [m]
     desired_com_velocity: np.ndarray  # (N, 2) ċ_d for states 1..N [m/s]
-    # (2,) v̂_b [m]: the predicted force's CoP-equivalent offset beyond W, held over the horizon
-    # (``control.force_prediction``); None: nothing predicted (the paper's MPC)
+    # (N + 1, 2) v̂_b [m]: the predicted force's CoP-equivalent offset beyond W at steps 0 … N−1
+    # and at the terminal state N (``control.force_prediction``); None: nothing predicted
     force_offset: np.ndarray | None = None
 
 
@@ -61,7 +61,12 @@ class MpcSolution:
     terminal_violation: float  # [m] max slack used (0 when not relaxed)
     solve_time_us: float  # [µs] the QP backend's call (update and solve)
     iterations: int
-    force_offset: np.ndarray | None = None  # (2,) v̂_b [m] the QP was solved with (None: none)
+    force_offset: np.ndarray | None = None  # (N + 1, 2) v̂_b [m] it was solved with (None: none)
+
+    @property
+    def applied_offset(self) -> np.ndarray | None:
+        """v̂_b of step 0 (2,) [m], which the tracking reference is integrated with, or None."""
+        return None if self.force_offset is None else self.force_offset[0]
 
 
 class MpcInfeasible(SolverError):
@@ -160,7 +165,7 @@ class RobustMpc:
         offset = data.force_offset
         cop, com = data.desired_cop, data.desired_com
         if offset is not None:  # solved in the effective CoP p + v̂_b (control.force_prediction)
-            cop, com = cop + offset, com + offset
+            cop, com = cop + offset[:-1], com + offset[1:]
         g = self.cost.whitened_gradient(x0, cop, com, data.desired_com_velocity)
         entry = self.constraints.sequence(data.polygons, data.terminal_polygon, self._sequences)
         lo, hi = self.constraints.bounds(entry, x0, offset)
@@ -208,7 +213,7 @@ class RobustMpc:
         out = (result.z[: self.n] @ self._out_u).reshape(2, -1) + x0 @ self._out_x0  # (2, 3N+2)
         cop = out[:, :N].T
         if data.force_offset is not None:
-            cop = cop - data.force_offset
+            cop = cop - data.force_offset[:-1]
         predicted = out[:, N:].reshape(2, 2, N + 1).transpose(2, 0, 1)
         violation = 0.0
         if relaxed:

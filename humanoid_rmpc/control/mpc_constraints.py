@@ -187,14 +187,14 @@ class HorizonConstraints:
         self, entry: Sequence, x0: np.ndarray, offset: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
         """(l, u) of this period: step 0's rows less H_0 p^0's x^0 part; with a predicted
-        force's ``offset`` v̂_b (2,) [m], every polygon of (19) and (29) moved by it (its rows
-        bound the effective CoP p + v̂_b, and the terminal CP that it holds at rest)."""
+        force's ``offset`` v̂_b (N + 1, 2) [m], each polygon of (19) and (29) moved by its step's
+        (its rows bound the effective CoP p + v̂_b, and the terminal CP that it holds at rest)."""
         shift = entry.first_rows @ (x0 @ self._cop0_x0)
         lo, hi = entry.lo.copy(), entry.hi.copy()
         lo[: self.max_rows] -= shift
         hi[: self.max_rows] -= shift
         if offset is not None:
-            moved = (entry.rows @ offset).ravel()  # padding rows are zero: they stay put
+            moved = np.einsum("jmk,jk->jm", entry.rows, offset).ravel()  # padding rows: zero
             lo[: len(moved)] += moved
             hi[: len(moved)] += moved
         return lo, hi

@@ -30,7 +30,8 @@ class TrackingController:
         cop_reference: np.ndarray,
         force_offset: np.ndarray | None = None,
     ) -> None:
-        """New reference from the MPC: x_ref^0 and p_ref^0 (and the v̂_b it was planned with)."""
+        """New reference from the MPC: x_ref^0 and p_ref^0 (and the v̂_b (2,) of step 0 it was
+        planned with)."""
         self.reference = np.array(reference, dtype=float).reshape(2, 2)
         self.cop_reference = np.array(cop_reference, dtype=float).reshape(2)
         self.effective_cop = (
