@@ -68,6 +68,7 @@ from humanoid_rmpc.app.recording.scene import (
 )
 from humanoid_rmpc.app.recording.series import log_series, style_series
 from humanoid_rmpc.app.recording.text import log_events, log_summary
+from humanoid_rmpc.app.run_log import MPC_SERIES
 from humanoid_rmpc.errors import HumanoidRmpcError
 
 __all__ = [
@@ -82,14 +83,7 @@ __all__ = [
     "record_run",
 ]
 APPLICATION_ID = "humanoid_rmpc"
-MPC_KEYS = (
-    "mpc_time",
-    "mpc_solve_us",
-    "mpc_relaxed",
-    "mpc_cop_plan",
-    "mpc_cp_plan",
-    "mpc_force_offset",
-)
+MPC_KEYS = MPC_SERIES  # the per-period series of the run log
 
 
 class Recorder:
