@@ -109,3 +109,34 @@ def test_steps_inserted_from_standing(scenario_data):
     np.testing.assert_allclose(inserted.landing(3) - inserted.landing(1), [0.0, 0.2])
     with pytest.raises(ValueError, match="last phase"):
         _plan(scenario_data).with_steps(0.5, "right", 0.6, 0.1)
+
+
+def test_a_step_of_the_other_foot_inserted_first_while_walking(scenario_data):
+    """walk_forward in the double support [2.8, 3.0) before the right single support (the left
+    foot swings next): the right foot steps first, lifting off one period later and landing
+    where it stands; then the planned left step, with its landing and stride, and every phase
+    before keeps its index, start and end."""
+    plan = _plan(scenario_data)
+    i = plan.phase_index(2.85)
+    assert plan.phases[i].support == "both" and plan.phases[i + 1].support == "right"
+    first = plan.with_step_first(2.85, "right", single=0.4, double=0.1)
+    for a, b in zip(first.phases[:i], plan.phases[:i], strict=True):
+        assert (a.start, a.end, a.support, a.land) == (b.start, b.end, b.support, b.land)
+    assert first.phases[i].end == pytest.approx(2.95)  # lift-off one period after t
+    assert [p.support for p in first.phases[i : i + 4]] == ["both", "left", "both", "right"]
+    np.testing.assert_allclose(first.landing(i + 1), plan.phases[i].feet["right"].xy)
+    np.testing.assert_allclose(first.landing(i + 3), plan.landing(i + 1))  # the planned step
+    assert first.phases[i + 3].start == pytest.approx(2.95 + 0.4 + 0.1)
+    np.testing.assert_allclose(first.strides[i + 3], plan.strides[i + 1])
+    assert first.inserted == 1
+    # the right foot stands still until it lifts off, then swings back onto its own spot
+    targets = [first.contact_targets(t).right for t in np.arange(2.8, 3.35, 0.005)]
+    assert all(tg.in_contact for tg in targets[:30]) and not targets[40].in_contact
+    assert (
+        max(np.abs(tg.position[:2] - plan.phases[i].feet["right"].xy).max() for tg in targets)
+        < 1e-9
+    )
+    with pytest.raises(ValueError, match="stance foot"):
+        plan.with_step_first(2.85, "left", 0.4, 0.1)
+    with pytest.raises(ValueError, match="double support"):
+        plan.with_step_first(2.5, "left", 0.4, 0.1)

@@ -84,6 +84,30 @@ def test_retiming_lands_sooner_where_moving_the_landing_alone_fails():
     assert adapted.setup.plan.phases[3].end < adapted.adaptation.planned.phases[3].end - 0.1
 
 
+def test_the_next_stance_foot_steps_first_where_moving_and_retiming_fail():
+    """150 N for 0.2 s to the left from t = 4.55 s, late in the left single support: neither
+    moving nor retiming the coming steps keeps the QP feasible, and without ``step_first`` the
+    capture point leaves the support. With it, in the double support after the right foot lands,
+    the right foot (the next single support's stance foot) steps once first; the planned left
+    step follows, and the walk goes on with every landing within reach."""
+    push = ["disturbance[0].start_s=4.55", "disturbance[0].end_s=4.75", *SATURATED]
+    push.append("disturbance[0].force_n=[0.0, 150.0]")
+    without = _run("walk_push_stepping", [*push, "plan.adapt.step_first=false"], duration=7.8)
+    assert without.diverged_time is not None and without.adaptation.inserted_steps == 0
+    adapted = _run("walk_push_stepping", push, duration=7.8)
+    assert adapted.completed and adapted.diverged_time is None, adapted.stop_reason
+    assert adapted.adaptation.inserted_steps == 1
+    inserted = [t for t, mode, _ in adapted.adaptation.events if mode == "inserted"]
+    assert len(inserted) == 1 and 4.8 <= inserted[0] < 5.0  # in the double support
+    plan, planned = adapted.setup.plan, adapted.adaptation.planned
+    i = plan.phase_index(inserted[0])
+    assert plan.phases[i + 1].support == "left"  # the right foot steps first
+    assert [p.support for p in plan.phases[i + 2 : i + 4]] == ["both", "right"]
+    assert len(plan.phases) == len(planned.phases) + 2
+    assert _reachable(adapted)
+    assert adapted.log["support_margin"].min() >= -1e-9
+
+
 @pytest.mark.parametrize("angle", [0, 45, 90, 135, 180, 225, 270, 315])
 def test_standing_push_is_recovered_with_two_steps_and_the_robot_stands_again(angle):
     """push_recovery_stepping: 200 N for 0.2 s (40 N·s), four times W's force, from standing:

@@ -7,6 +7,10 @@
    (:class:`~humanoid_rmpc.control.footstep_mpc.FootstepMpc`) moves the landing points of the
    horizon that are not frozen; the plan takes them (later landings move with the last one) and
    a swing in flight is re-planned from its current state.
+   Still infeasible in a double support while walking (``step_first``): a step of the next
+   single support's stance foot is inserted first, then the planned step follows — for a push
+   towards that foot, which the other foot cannot step beyond without crossing, or one that
+   the planned step's timing cannot catch (the inserted step may be shorter).
 3. Standing (the plan's last phase, double support), infeasible or with the capture point
    outside the support polygon (with the CoP inside it, the CP cannot come back): two steps
    are inserted — a recovery step with either foot, the footstep QP choosing where it lands and
@@ -147,15 +151,22 @@ class FootstepAdapter:
             step = self.stepper.solve(FootstepInput(state, reference, hz, self.force_offset))
             key = (step.relaxed, step.terminal_violation, rank, step.cost)
             if best is None or key < best[0]:
-                best = (key, plan, hz, step)
+                mode = "adapted" if plan is self.plan else "retimed"
+                best = (key, plan, hz, step, mode)
+        if best is None or best[3].relaxed:  # still infeasible: the other foot first?
+            for plan in self._steps_first(t):
+                hz = self.builder.build(plan, t)
+                step = self.stepper.solve(FootstepInput(state, reference, hz, self.force_offset))
+                key = (step.relaxed, step.terminal_violation, 2, step.cost)
+                if best is None or key < best[0]:
+                    best = (key, plan, hz, step, "inserted")
         if best is None:  # nothing left to move: the fixed QP, relaxed
             return self._fixed_relaxed(mpc, data)
-        _, plan, hz, step = best
+        _, plan, hz, step, mode = best
         if step.relaxed:  # moving feet must make the terminal constraint less violated
             kept = self._fixed_relaxed(mpc, data)
             if kept.solution.terminal_violation <= step.terminal_violation:
                 return kept
-        mode = "adapted" if plan is self.plan else "retimed"
         self.plan, self.changed = plan, True
         footsteps = dict(zip(hz.landing_phases(), step.footsteps, strict=True))
         self._move(t, footsteps)
@@ -175,6 +186,29 @@ class FootstepAdapter:
         while end < phase.end - 1e-9:
             yield 1, self.plan.retimed(t, i, float(end))
             end += self.period
+
+    def _singles(self) -> list[float]:
+        """Single supports of an inserted step [s]: the planned one, then (retiming allowed)
+        shorter ones on the grid of T down to ``retime_lead``."""
+        a, T = self.adapt, self.period
+        shortest = T * np.ceil(max(a.retime_lead, a.freeze) / T - 1e-9)
+        singles = [a.step_single_support]
+        if a.retime:
+            singles += list(np.arange(shortest, a.step_single_support - 1e-9, T))
+        return singles
+
+    def _steps_first(self, t: float):
+        """Walking, in a double support: the plans with one step of the next single support's
+        stance foot inserted first, each single support of :meth:`_singles`."""
+        i = self.plan.phase_index(t)
+        phases = self.plan.phases
+        if not self.adapt.step_first or phases[i].support != "both" or i == len(phases) - 1:
+            return
+        swing = phases[i + 1].support
+        if swing == "both":
+            return
+        for single in self._singles():
+            yield self.plan.with_step_first(t, swing, float(single), self.adapt.step_double_support)
 
     def _fixed_relaxed(self, mpc: RobustMpc, data: MpcInput) -> Decision:
         if not self.relax:
@@ -196,14 +230,10 @@ class FootstepAdapter:
     def _insert(self, t: float, state, reference, fixed_solution, data) -> Decision:
         """Steps inserted from standing: either foot, each step's single support the planned
         one (rank 0) or shorter down to ``retime_lead`` (rank 1), on the grid of T."""
-        a, T = self.adapt, self.period
-        shortest = T * np.ceil(max(a.retime_lead, a.freeze) / T - 1e-9)
-        singles = [a.step_single_support]
-        if a.retime:
-            singles += list(np.arange(shortest, a.step_single_support - 1e-9, T))
+        a = self.adapt
         best = None
         for swing in ("left", "right"):
-            for single in singles:
+            for single in self._singles():
                 plan = self.plan.with_steps(t, swing, float(single), a.step_double_support)
                 hz = self.builder.build(plan, t)
                 step = self.stepper.solve(FootstepInput(state, reference, hz, self.force_offset))

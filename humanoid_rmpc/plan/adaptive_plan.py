@@ -147,6 +147,43 @@ class AdaptivePlan(FootstepPlan):
         strides[last + 3] = offset
         return self._rebuilt(phases, strides=strides, inserted=self.inserted + 2)
 
+    def with_step_first(self, t: float, swing: str, single: float, double: float) -> AdaptivePlan:
+        """The plan walking in a double support (not its last phase) at time t [s] with one
+        step inserted before the planned next one: the ``swing`` foot (the next single
+        support's stance foot) lifts off one MPC period after t (or as the double support
+        ends), lands where it stands now (until the footstep QP moves it) after ``single``
+        [s], and after ``double`` [s] of double support the plan goes on with the step it had
+        planned next. The steps already taken keep their phase indices."""
+        i = self.phase_index(t)
+        phase = self.phases[i]
+        if phase.support != "both" or i == len(self.phases) - 1:
+            raise ValueError("a step is inserted first only in a double support while walking")
+        nxt = self.phases[i + 1]
+        if nxt.support != swing:
+            raise ValueError(f"the {swing} foot is not the next single support's stance foot")
+        stance = OTHER[swing]
+        feet = phase.feet
+        here = feet[swing].xy
+        lift_off = min(t + self.period, phase.end)
+        phases = list(self.params.phases)
+        phases[i] = replace(phases[i], duration=lift_off - phase.start)
+        phases[i + 1 : i + 1] = [
+            Phase(duration=single, support=stance, land=(*map(float, here), feet[swing].yaw)),
+            Phase(duration=double, support="both"),
+        ]
+
+        def shifted(table: dict) -> dict:  # later phases two indices on
+            return {k if k <= i else k + 2: v for k, v in table.items()}
+
+        strides = shifted(self.strides)
+        strides[i + 1] = here - feet[stance].xy
+        return self._rebuilt(
+            phases,
+            strides=strides,
+            swings=shifted(self.swings),
+            inserted=self.inserted + 1,
+        )
+
     def _swing(self, i: int, lift, t: float):
         path = self.swings.get(i)
         if path is None:

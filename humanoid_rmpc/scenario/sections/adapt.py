@@ -77,6 +77,14 @@ class AdaptParams:
         "the decision, on the grid of T) when moving landing points alone leaves the QP "
         "infeasible; its height and horizontal motion are re-planned from their current state",
     )
+    step_first: bool = boolean(
+        "step_first",
+        True,
+        meaning="walking, in a double support, when neither moving nor retiming the coming "
+        "steps makes the QP feasible: a step of the next single support's stance foot may be "
+        "inserted first (single support from step_single_support_s down to retime_lead_s, then "
+        "step_double_support_s), and the planned step follows",
+    )
     retime_lead: float = number(
         "retime_lead_s",
         0.3,
@@ -116,15 +124,15 @@ SECTION = Section(
     AdaptParams,
     "Footstep adaptation (off by default). Every MPC period the fixed-footstep QP is solved "
     "first, and used when feasible: within W the RCL QP stays feasible, so the plan is kept "
-    "exactly. When it is infeasible the footstep QP moves the landing points of the horizon "
-    "that are not frozen, each within reach of the sole it steps from (later planned landings "
-    "move with the last one: strides kept); if that alone leaves it infeasible, the swing in "
-    "flight may also touch down sooner (retime). Standing (the plan's last phase, double "
-    "support), when the QP is infeasible or the capture point has left the support polygon, "
-    "a recovery step and a closing step are inserted (either foot, single supports from "
-    "step_single_support_s down to retime_lead_s) and the robot stands again. The desired CoP "
-    "follows the feet: no `[[plan.desired]]` overrides; every planned step and the final "
-    "stance must be within reach.",
+    "exactly. When it is infeasible the footstep QP moves the landing points of the horizon that "
+    "are not frozen, each within reach of the sole it steps from (later planned landings move "
+    "with the last one: strides kept); if that alone leaves it infeasible, the swing in flight "
+    "may also touch down sooner (retime), and in a double support the next stance foot may step "
+    "first (step_first). Standing (the plan's last phase, double support), when the QP is "
+    "infeasible or the capture point has left the support polygon, a recovery step and a closing "
+    "step are inserted (either foot, single supports from step_single_support_s down to "
+    "retime_lead_s) and the robot stands again. The desired CoP follows the feet: no "
+    "`[[plan.desired]]` overrides; every planned step and the final stance must be within reach.",
 )
 
 
