@@ -129,6 +129,9 @@ def test_a_step_of_the_other_foot_inserted_first_while_walking(scenario_data):
     assert first.phases[i + 3].start == pytest.approx(2.95 + 0.4 + 0.1)
     np.testing.assert_allclose(first.strides[i + 3], plan.strides[i + 1])
     assert first.inserted == 1
+    P = len(plan.phases)  # identities: the planned phases keep theirs, the inserted get new ones
+    assert first.ids == (*range(i + 1), P, P + 1, *range(i + 1, P))
+    assert first.origin(i + 1, P) is None and first.origin(i + 3, P) == i + 1
     # the right foot stands still until it lifts off, then swings back onto its own spot
     targets = [first.contact_targets(t).right for t in np.arange(2.8, 3.35, 0.005)]
     assert all(tg.in_contact for tg in targets[:30]) and not targets[40].in_contact

@@ -11,6 +11,7 @@ from humanoid_rmpc import api
 from humanoid_rmpc.app.controller import build_setup
 from humanoid_rmpc.app.runner import run
 from humanoid_rmpc.app.stepping_loop import MODES
+from humanoid_rmpc.app.summary import adaptation_summary
 from humanoid_rmpc.plan.reach import Reach
 
 
@@ -104,6 +105,11 @@ def test_the_next_stance_foot_steps_first_where_moving_and_retiming_fail():
     assert plan.phases[i + 1].support == "left"  # the right foot steps first
     assert [p.support for p in plan.phases[i + 2 : i + 4]] == ["both", "right"]
     assert len(plan.phases) == len(planned.phases) + 2
+    # events name the final plan's phases: the inserted step's landing, where it landed
+    steps = next(steps for t, mode, steps in adapted.adaptation.events if mode == "inserted")
+    np.testing.assert_allclose(steps[i + 1], plan.landing(i + 1), atol=1e-12)
+    summary = adaptation_summary(adapted)
+    assert summary["inserted_steps"] == 1 and summary["steps_decided"] >= 2
     assert _reachable(adapted)
     assert adapted.log["support_margin"].min() >= -1e-9
 

@@ -28,7 +28,7 @@ class Adaptation:
     """What adaptation did in a run."""
 
     planned: FootstepPlan  # the scenario's plan
-    events: tuple  # (time [s], mode, {plan phase: (2,) landing [m]}) per period it moved feet
+    events: tuple  # (time [s], mode, {final plan phase: (2,) landing [m]}) per period it moved feet
     inserted_steps: int
 
 
@@ -65,8 +65,9 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
             kept.append((t, x.copy(), tracker.reference.copy(), decision.mode))
         mpc_log["mpc_mode"].append(MODES.index(decision.mode))
         period_rows(mpc_log, solution, setup.omega, timing.horizon)
-        if decision.footsteps:
-            events.append((t, decision.mode, decision.footsteps))
+        if decision.footsteps:  # by phase identity: an insertion moves later indices on
+            ids = adapter.plan.ids
+            events.append((t, decision.mode, {ids[p]: xy for p, xy in decision.footsteps.items()}))
         loop.plan = adapter.plan
         tracker.reset(
             solution.initial_reference, solution.cop_reference[0], solution.applied_offset
@@ -83,5 +84,7 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
     tightened = tuple(adapter.builder.tightened(plan, i) for i in range(len(plan.phases)))
     final = replace(setup, plan=plan, tightened=tightened)
     loop.setup = final
+    index = {phase_id: i for i, phase_id in enumerate(plan.ids)}
+    events = [(t, mode, {index[p]: xy for p, xy in steps.items()}) for t, mode, steps in events]
     adaptation = Adaptation(setup.plan, tuple(events), plan.inserted)
     return loop.log(), mpc_log, stop, fell, fall_time, kept, final, adaptation

@@ -96,16 +96,21 @@ def adaptation_summary(result: RunResult) -> dict:
 
     modes = result.log["mpc_mode"].astype(int)
     counts = {f"{mode}_periods": int(np.count_nonzero(modes == i)) for i, mode in enumerate(MODES)}
-    planned, final = result.adaptation.planned.phases, result.setup.plan.phases
+    planned, plan = result.adaptation.planned.phases, result.setup.plan
+    pairs = [  # (planned phase, the phase it became), inserted phases left out
+        (planned[k], phase)
+        for i, phase in enumerate(plan.phases)
+        if (k := plan.origin(i, len(planned))) is not None
+    ]
     shifts = [
         float(np.hypot(a.land.x - b.land.x, a.land.y - b.land.y))
-        for a, b in zip(planned, final, strict=False)
+        for a, b in pairs
         if a.land is not None and b.land is not None
     ]
     moved = [d for d in shifts if d > 1e-9]
     retimed = sum(
         1
-        for a, b in zip(planned, final, strict=False)
+        for a, b in pairs
         if a.land is not None and abs((a.end - a.start) - (b.end - b.start)) > 1e-9
     )
     decided = {phase for _, _, footsteps in result.adaptation.events for phase in footsteps}

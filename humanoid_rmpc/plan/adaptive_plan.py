@@ -38,9 +38,15 @@ class AdaptivePlan(FootstepPlan):
         swings: dict[int, SwingPath] | None = None,
         strides: dict[int, np.ndarray] | None = None,
         inserted: int = 0,
+        ids: tuple[int, ...] | None = None,
     ) -> None:
         super().__init__(params, foot_length, foot_width, period)
         self.params = params
+        # each phase's identity: its index in the scenario's plan, or a number from there on for
+        # an inserted phase (indices move on an insertion, identities do not)
+        self.ids = tuple(range(len(self.phases))) if ids is None else tuple(ids)
+        if len(self.ids) != len(self.phases):
+            raise ValueError("one identity per phase")
         self.swings = dict(swings or {})  # phase index → retargeted swing
         if strides is None:  # the scenario's own strides
             strides = {
@@ -51,8 +57,18 @@ class AdaptivePlan(FootstepPlan):
         self.strides = strides  # phase index → planned landing − stance [m] (world frame)
         self.inserted = inserted  # steps inserted so far
 
+    def origin(self, i: int, planned: int) -> int | None:
+        """The index in the scenario's plan (of ``planned`` phases) of phase i, or None for an
+        inserted phase."""
+        return self.ids[i] if self.ids[i] < planned else None
+
+    def _new_ids(self, count: int) -> tuple[int, ...]:
+        start = max(self.ids) + 1
+        return tuple(range(start, start + count))
+
     def _rebuilt(self, phases: list[Phase], **changes) -> AdaptivePlan:
         kept = {"swings": self.swings, "strides": self.strides, "inserted": self.inserted}
+        kept["ids"] = self.ids
         kept.update(changes)
         return AdaptivePlan(
             replace(self.params, phases=tuple(phases)),
@@ -145,7 +161,8 @@ class AdaptivePlan(FootstepPlan):
         strides = dict(self.strides)
         strides[last + 1] = here - feet[stance].xy
         strides[last + 3] = offset
-        return self._rebuilt(phases, strides=strides, inserted=self.inserted + 2)
+        ids = self.ids + self._new_ids(4)
+        return self._rebuilt(phases, strides=strides, inserted=self.inserted + 2, ids=ids)
 
     def with_step_first(self, t: float, swing: str, single: float, double: float) -> AdaptivePlan:
         """The plan walking in a double support (not its last phase) at time t [s] with one
@@ -177,11 +194,13 @@ class AdaptivePlan(FootstepPlan):
 
         strides = shifted(self.strides)
         strides[i + 1] = here - feet[stance].xy
+        ids = self.ids[: i + 1] + self._new_ids(2) + self.ids[i + 1 :]
         return self._rebuilt(
             phases,
             strides=strides,
             swings=shifted(self.swings),
             inserted=self.inserted + 1,
+            ids=ids,
         )
 
     def _swing(self, i: int, lift, t: float):
