@@ -7,7 +7,8 @@ at the end (no fall, no divergence; ``--metric survived``: exit code 0, the CoP 
 the planned support polygon at every tick) against the push impulse [N·s], fixed (dashed) and
 adapted (solid) footsteps, one colour per scenario and plant. Table (markdown, stdout): per
 campaign, impulse and mode, the runs up (and exiting 0) out of those run, per direction. Runs made
-with `[mpc] force_prediction` (another controller) are left out.
+with `[mpc] force_prediction` (another controller) and pushes other than 0.2 s long (the
+sustained-push campaign) are left out.
 """
 
 from __future__ import annotations
@@ -26,6 +27,9 @@ DIRECTIONS = (0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0)
 NAMES = {0.0: "forward", 90.0: "left", 180.0: "backward", 270.0: "right"}
 
 
+PUSH_S = 0.2  # [s] the push duration of the figure's impulse axis
+
+
 def load(paths: list[Path], metric: str) -> dict:
     """(scenario, plant) → (mode, impulse, direction) → [metric, exit 0, runs]."""
     out: dict = defaultdict(lambda: defaultdict(lambda: [0, 0, 0]))
@@ -33,6 +37,8 @@ def load(paths: list[Path], metric: str) -> dict:
         for line in path.read_text().splitlines():
             r = json.loads(line)
             if r.get("force_prediction", "none") != "none":  # another controller: not mixed in
+                continue
+            if abs(r["push_s"] - PUSH_S) > 1e-9:  # the impulse axis is that of 0.2 s pushes
                 continue
             cell = out[(r["scenario"], r["plant"])][
                 (r["mode"], r["impulse_ns"], r["direction_deg"])
