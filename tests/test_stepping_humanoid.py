@@ -83,3 +83,16 @@ def test_full_body_sustained_lateral_push_survived_with_the_force_predicted():
     assert predicted.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
     offsets = np.asarray(predicted.log["mpc_force_offset"])
     assert offsets[:, 1].max() > 0.05  # v̂_b: the 80 N less W, along +y
+
+
+def test_full_body_within_w_the_predicted_force_changes_nothing():
+    """walk_forward's pushes (up to 34 N here) stay inside W (35.6 N): the momentum observer's
+    estimate never leaves W, nothing is predicted, and the run is the run without prediction,
+    qpos for qpos (the estimate is exact Newton on the free flyer, no noise to cross W)."""
+    plain = api.simulate(api.load("walk_forward", duration=4.0))
+    predicted = api.simulate(
+        api.load("walk_forward", ["mpc.force_prediction=beyond_w"], duration=4.0)
+    )
+    assert np.abs(plain.log["push"]).max() > 30.0
+    assert not np.asarray(predicted.log["mpc_force_offset"]).any()
+    np.testing.assert_array_equal(predicted.log["qpos"], plain.log["qpos"])
