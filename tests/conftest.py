@@ -16,14 +16,39 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 
 
+def _load(name: str) -> dict:
+    return tomllib.loads((SCENARIOS / f"{name}.toml").read_text(encoding="utf-8"))
+
+
 @pytest.fixture
 def scenario_data():
     """Parsed TOML of a shipped scenario, as a dict the test may modify."""
+    return _load
 
-    def load(name: str) -> dict:
-        return tomllib.loads((SCENARIOS / f"{name}.toml").read_text(encoding="utf-8"))
 
-    return load
+def lipm_walk_data(load, scheme: str = "rcl", **adapt) -> dict:
+    """walk_forward on the LIPM, W for 20 N (wider tightened soles than the file's 35.6 N), no
+    pushes, footstep adaptation on with ``adapt``'s fields (``load``: ``scenario_data``)."""
+    data = load("walk_forward")
+    data["plant"] = {"kind": "lipm"}
+    data["mpc"]["scheme"] = scheme
+    data["uncertainty"]["push_max_n"] = 20.0
+    data["disturbance"] = []
+    data["plan"]["adapt"] = {"enabled": True, **adapt}
+    return data
+
+
+@pytest.fixture(scope="session")
+def lipm_walk_inputs():
+    """The MPC inputs of :func:`lipm_walk_data`'s undisturbed walk with fixed footsteps, per
+    period (RCL)."""
+    from humanoid_rmpc.app.controller import build_setup
+    from humanoid_rmpc.app.runner import run
+    from humanoid_rmpc.scenario.schema import parse_scenario
+
+    data = lipm_walk_data(_load)
+    data["plan"]["adapt"] = {"enabled": False}
+    return run(build_setup(parse_scenario(data)), keep_mpc_inputs=True).mpc_inputs
 
 
 @pytest.fixture(scope="session")

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import lipm_walk_data
 
 from humanoid_rmpc.app.controller import build_setup
-from humanoid_rmpc.app.runner import run
 from humanoid_rmpc.app.stepping import FootstepAdapter
 from humanoid_rmpc.control.footstep_mpc import FootstepInput
 from humanoid_rmpc.control.qp import QpInfeasible, distance_bound, kkt_residuals
@@ -19,34 +19,8 @@ from humanoid_rmpc.theory.lipm import lipm_matrices
 from humanoid_rmpc.theory.sets import Polytope
 
 
-def _data(scenario_data, scheme="rcl", **adapt):
-    """walk_forward on the LIPM, W for 20 N (wider tightened soles than the file's 35.6 N)."""
-    data = scenario_data("walk_forward")
-    data["plant"] = {"kind": "lipm"}
-    data["mpc"]["scheme"] = scheme
-    data["uncertainty"]["push_max_n"] = 20.0
-    data["disturbance"] = []
-    data["plan"]["adapt"] = {"enabled": True, **adapt}
-    return data
-
-
 def _setup(scenario_data, scheme="rcl", **adapt):
-    return build_setup(parse_scenario(_data(scenario_data, scheme, **adapt)))
-
-
-@pytest.fixture(scope="module")
-def walk_states():
-    """The MPC inputs of the undisturbed walk with fixed footsteps, per period."""
-    import tomllib
-
-    from conftest import SCENARIOS
-
-    def load(name):
-        return tomllib.loads((SCENARIOS / f"{name}.toml").read_text(encoding="utf-8"))
-
-    data = _data(load, "rcl")
-    data["plan"]["adapt"] = {"enabled": False}
-    return run(build_setup(parse_scenario(data)), keep_mpc_inputs=True).mpc_inputs
+    return build_setup(parse_scenario(lipm_walk_data(scenario_data, scheme, **adapt)))
 
 
 def _anchor(horizon, step, footsteps):
@@ -67,12 +41,12 @@ PUSHED = [
 
 
 @pytest.mark.parametrize("scheme", ["ol", "cl", "rcl"])
-def test_every_footstep_frozen_gives_the_fixed_footstep_qp(scenario_data, walk_states, scheme):
+def test_every_footstep_frozen_gives_the_fixed_footstep_qp(scenario_data, lipm_walk_inputs, scheme):
     """With a freeze longer than the horizon no footstep is a variable: the footstep QP is then
     the fixed-footstep QP (same cost, same constraints: the hull in double support), and the
     two must agree to roundoff over a closed-loop run's periods."""
     adapter = FootstepAdapter(_setup(scenario_data, scheme, freeze_s=2.0))
-    for k, data in enumerate(walk_states[:80]):
+    for k, data in enumerate(lipm_walk_inputs[:80]):
         hz = adapter.builder.build(adapter.plan, 0.1 * k)
         assert not hz.variables
         step = adapter.stepper.solve(FootstepInput(data.state, data.reference_state, hz))
@@ -84,12 +58,12 @@ def test_every_footstep_frozen_gives_the_fixed_footstep_qp(scenario_data, walk_s
 @pytest.mark.parametrize("scheme", ["ol", "cl", "rcl"])
 @pytest.mark.parametrize(("k", "push"), PUSHED)
 def test_footstep_qp_is_kkt_optimal_with_the_cop_in_each_sole(
-    scenario_data, walk_states, scheme, k, push
+    scenario_data, lipm_walk_inputs, scheme, k, push
 ):
     setup = _setup(scenario_data, scheme)
     adapter = FootstepAdapter(setup)
     plan, margins = adapter.plan, setup.margins
-    state = walk_states[k].state + np.column_stack([np.zeros(2), push])
+    state = lipm_walk_inputs[k].state + np.column_stack([np.zeros(2), push])
     hz = adapter.builder.build(plan, 0.1 * k)
     assert hz.variables
     data = FootstepInput(state, state, hz)
@@ -149,7 +123,7 @@ def test_footstep_qp_is_kkt_optimal_with_the_cop_in_each_sole(
         )
 
 
-def test_reachability_binds_with_its_multiplier(scenario_data, walk_states):
+def test_reachability_binds_with_its_multiplier(scenario_data, lipm_walk_inputs):
     """Pushed ever harder forward while the right foot swings: the footstep moves forward until
     the edge of its reach (0.20 m ahead of the left sole), and the reach row carries a positive
     multiplier exactly when the footstep is on that edge (the QP would step farther); the QP
@@ -161,7 +135,7 @@ def test_reachability_binds_with_its_multiplier(scenario_data, walk_states):
     k, edge = 21, setup.scenario.plan.adapt.reach_forward[1]
     steps, bound = [], []
     for push in np.linspace(0.0, 0.31, 8):
-        state = walk_states[k].state + np.array([[0.0, push], [0.0, 0.0]])
+        state = lipm_walk_inputs[k].state + np.array([[0.0, push], [0.0, 0.0]])
         hz = adapter.builder.build(adapter.plan, 0.1 * k)
         data = FootstepInput(state, state, hz)
         problem, st, _ = adapter.stepper.build(data)

@@ -11,6 +11,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from condensed_mpc import condensed_qp, condensed_solution
+from conftest import lipm_walk_data
 
 from humanoid_rmpc import api
 from humanoid_rmpc.app.controller import build_mpc, build_setup
@@ -62,27 +63,8 @@ def test_the_prediction_is_held_over_the_horizon():
 
 
 def _walk(scenario_data, scheme="rcl", **adapt):
-    """walk_forward on the LIPM with W for 20 N (soles wide enough to shift), no pushes."""
-    data = scenario_data("walk_forward")
-    data["plant"] = {"kind": "lipm"}
-    data["mpc"]["scheme"] = scheme
-    data["uncertainty"]["push_max_n"] = 20.0
-    data["disturbance"] = []
-    data["plan"]["adapt"] = {"enabled": bool(adapt), **adapt}
-    return build_setup(parse_scenario(data))
-
-
-@pytest.fixture(scope="module")
-def walk_inputs():
-    import tomllib
-
-    from conftest import SCENARIOS
-
-    def load(name):
-        return tomllib.loads((SCENARIOS / f"{name}.toml").read_text(encoding="utf-8"))
-
-    setup = _walk(load)
-    return setup, run(setup, keep_mpc_inputs=True).mpc_inputs
+    """:func:`conftest.lipm_walk_data`'s setup (W for 20 N: soles wide enough to shift)."""
+    return build_setup(parse_scenario(lipm_walk_data(scenario_data, scheme, **adapt)))
 
 
 N = 16  # walk_forward's horizon
@@ -103,7 +85,7 @@ OFFSETS = [_held([0.0, -0.004]), _held([0.006, 0.0], 3), _held([-0.003, 0.003], 
 @pytest.mark.parametrize("scheme", ["ol", "cl", "rcl"])
 @pytest.mark.parametrize("offset", OFFSETS, ids=["y held", "x for 3 steps", "xy for 8 steps"])
 def test_the_qp_with_a_predicted_force_is_the_physical_condensed_qp(
-    scenario_data, walk_inputs, scheme, offset
+    scenario_data, lipm_walk_inputs, scheme, offset
 ):
     """Solved in the effective CoP, the QP must equal the condensed QP written physically (the
     states forced by p^j + v̂_b^j, p in the unmoved tightened polygons, ξ^N − v̂_b^N in the
@@ -114,7 +96,7 @@ def test_the_qp_with_a_predicted_force_is_the_physical_condensed_qp(
     mpc.on_infeasible = "fail"
     A, B = lipm_matrices(setup.omega, setup.scenario.timing.mpc_period)
     solved = 0
-    for data in walk_inputs[1][5:80:6]:
+    for data in lipm_walk_inputs[5:80:6]:
         data = replace(data, force_offset=offset)
         H, g, C, lo, hi = condensed_qp(mpc, data)
         try:
@@ -138,7 +120,7 @@ def test_the_qp_with_a_predicted_force_is_the_physical_condensed_qp(
     assert solved >= 8
 
 
-def test_the_footstep_qp_predicts_the_same_force(scenario_data, walk_inputs):
+def test_the_footstep_qp_predicts_the_same_force(scenario_data, lipm_walk_inputs):
     """With every footstep frozen the footstep QP under a predicted force is the fixed QP under
     it (to roundoff); with footsteps free, its CoPs lie in the soles it places (sole frame,
     real coordinates), its landings in reach, and its prediction follows the forced LIPM."""
@@ -147,7 +129,7 @@ def test_the_footstep_qp_predicts_the_same_force(scenario_data, walk_inputs):
     setup = free.setup
     A, B = lipm_matrices(setup.omega, setup.scenario.timing.mpc_period)
     with_variables = 0
-    for k, data in enumerate(walk_inputs[1][:80:4]):
+    for k, data in enumerate(lipm_walk_inputs[:80:4]):
         t = 0.1 * 4 * k
         offset = _held([0.002, -0.005], 1 + k % (N + 1))
         hz = frozen.builder.build(frozen.plan, t)
