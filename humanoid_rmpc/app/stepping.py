@@ -143,30 +143,40 @@ class FootstepAdapter:
             return Decision(solution, "fixed", {})
         if standing:
             return self._insert(t, state, reference, solution, data)
-        best = None
-        for rank, plan in self._timings(t):
-            hz = self.builder.build(plan, t)
-            if not hz.variables:
-                continue
-            step = self.stepper.solve(FootstepInput(state, reference, hz, self.force_offset))
-            key = (step.relaxed, step.terminal_violation, rank, step.cost)
-            if best is None or key < best[0]:
-                mode = "adapted" if plan is self.plan else "retimed"
-                best = (key, plan, hz, step, mode)
+        timings = (
+            (rank, plan, "adapted" if rank == 0 else "retimed") for rank, plan in self._timings(t)
+        )
+        best = self._best(t, state, reference, timings, skip_fixed=True)
         if best is None or best[3].relaxed:  # still infeasible: the other foot first?
-            for plan in self._steps_first(t):
-                hz = self.builder.build(plan, t)
-                step = self.stepper.solve(FootstepInput(state, reference, hz, self.force_offset))
-                key = (step.relaxed, step.terminal_violation, 2, step.cost)
-                if best is None or key < best[0]:
-                    best = (key, plan, hz, step, "inserted")
+            firsts = ((2, plan, "inserted") for plan in self._steps_first(t))
+            best = self._best(t, state, reference, firsts, best)
         if best is None:  # nothing left to move: the fixed QP, relaxed
             return self._fixed_relaxed(mpc, data)
-        _, plan, hz, step, mode = best
+        step = best[3]
         if step.relaxed:  # moving feet must make the terminal constraint less violated
             kept = self._fixed_relaxed(mpc, data)
             if kept.solution.terminal_violation <= step.terminal_violation:
                 return kept
+        return self._take(t, best)
+
+    def _best(self, t: float, state, reference, candidates, best=None, skip_fixed=False):
+        """The best of ``best`` and the footstep QPs of the ``candidates`` (rank, plan, mode):
+        feasible first, then the least violation of (29), the rank, the cost — as (key, plan,
+        horizon, solution, mode), or None. ``skip_fixed``: plans without a footstep variable
+        are not candidates."""
+        for rank, plan, mode in candidates:
+            hz = self.builder.build(plan, t)
+            if skip_fixed and not hz.variables:
+                continue
+            step = self.stepper.solve(FootstepInput(state, reference, hz, self.force_offset))
+            key = (step.relaxed, step.terminal_violation, rank, step.cost)
+            if best is None or key < best[0]:
+                best = (key, plan, hz, step, mode)
+        return best
+
+    def _take(self, t: float, best) -> Decision:
+        """Adopt the plan of a :meth:`_best` candidate, its landings moved to the QP's."""
+        _, plan, hz, step, mode = best
         self.plan, self.changed = plan, True
         footsteps = dict(zip(hz.landing_phases(), step.footsteps, strict=True))
         self._move(t, footsteps)
@@ -231,27 +241,24 @@ class FootstepAdapter:
         """Steps inserted from standing: either foot, each step's single support the planned
         one (rank 0) or shorter down to ``retime_lead`` (rank 1), on the grid of T."""
         a = self.adapt
-        best = None
-        for swing in ("left", "right"):
-            for single in self._singles():
-                plan = self.plan.with_steps(t, swing, float(single), a.step_double_support)
-                hz = self.builder.build(plan, t)
-                step = self.stepper.solve(FootstepInput(state, reference, hz, self.force_offset))
-                rank = single != a.step_single_support
-                key = (step.relaxed, step.terminal_violation, rank, step.cost)
-                if best is None or key < best[0]:
-                    best = (key, plan, hz, step)
-        _, plan, hz, step = best
+        candidates = (
+            (
+                int(single != a.step_single_support),
+                self.plan.with_steps(t, swing, float(single), a.step_double_support),
+                "inserted",
+            )
+            for swing in ("left", "right")
+            for single in self._singles()
+        )
+        best = self._best(t, state, reference, candidates)
+        step = best[3]
         if step.relaxed and fixed_solution is not None:  # stepping would not do better
             return Decision(fixed_solution, "fixed", {})
         if step.relaxed:  # both infeasible: step only if that violates (29) less
             kept = self._fixed_relaxed(self._fixed_mpc(), data)
             if kept.solution.terminal_violation <= step.terminal_violation:
                 return kept
-        self.plan, self.changed = plan, True
-        footsteps = dict(zip(hz.landing_phases(), step.footsteps, strict=True))
-        self._move(t, footsteps)
-        return Decision(step, "inserted", footsteps)
+        return self._take(t, best)
 
     def _move(self, t: float, footsteps: dict) -> None:
         plan = self.plan.moved(t, footsteps)
