@@ -42,7 +42,7 @@ TOL = COP_TOLERANCE["humanoid"]  # [m]
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 TAU = 0.005  # [s] the scenarios' tracking period
-WALKING = ("walk_forward", "walk_turn", "push_recovery_standing", "humanoid_s3_walk")
+WALKING = ("walk_forward", "walk_fast", "walk_turn", "push_recovery_standing", "humanoid_s3_walk")
 
 
 def scenario_run(name: str, scheme: str | None = None, seed: int | None = None):
@@ -125,7 +125,8 @@ def base_yaw(qpos: np.ndarray) -> float:
 
 
 PUSHES = {  # [N] the largest push each scenario applies (random draws: at least this)
-    "walk_forward": 30.0,  # uniform in 1.4 W (25 N): up to 35 N
+    "walk_forward": 30.0,  # uniform in W (35.6 N): up to 36.3 N
+    "walk_fast": 20.0,  # uniform in W: up to 25 N
     "walk_turn": 15.0,  # uniform in W: up to 20 N
     "push_recovery_standing": 45.0,  # pulses
     "humanoid_s3_walk": 35.5,  # the constant v = −0.05 m: 35.56 N
@@ -157,7 +158,7 @@ def test_measured_model_error_is_inside_the_scenario_N(walking_runs, name):
     assert np.all(bounds[:, 0] >= declared[:, 0]) and np.all(bounds[:, 1] <= declared[:, 1])
 
 
-@pytest.mark.parametrize("name", ("walk_forward", "walk_turn", "humanoid_s3_walk"))
+@pytest.mark.parametrize("name", ("walk_forward", "walk_fast", "walk_turn", "humanoid_s3_walk"))
 def test_soles_land_where_planned_on_the_floor_and_never_scuff(walking_runs, name):
     """Every landing sole meets the floor during its creep (plan.swing), before its planned
     touchdown, and is held there by the QP until then without a slam; it is placed within 0.2 mm
@@ -283,11 +284,14 @@ def test_walk_forward_50_seeds_paper_w_rcl_stays_in_the_sole_and_the_tube(reques
 
 @pytest.mark.slow
 def test_walk_fast_20_seeds_rcl_stays_up_with_the_cop_in_the_polygon(request):
-    """walk_fast (0.25 m strides, 0.6 s single and 0.1 s double supports) under random pushes in
-    its W, seeds 1-20: RCL-MPC never falls and keeps the measured CoP in the support polygon at
-    every tick."""
+    """walk_fast (0.25 m strides, 0.6 s single and 0.1 s double supports), W for 25 N with its
+    own measured 𝒩 and pushes drawn in it, seeds 1-20: RCL-MPC never falls, keeps the measured
+    CoP in the support polygon at every tick, the tracking error in the tube (gauge ≤ 1.02) and
+    never relaxes (29)."""
     if "slow" not in (request.config.getoption("markexpr") or ""):
         pytest.skip("slow campaign (20 full-body runs): run with -m slow")
     rows = _campaign("walk_fast", "rcl", range(1, 21))
     assert all(up for _, up, *_ in rows)
     assert min(margin for _, _, margin, _, _ in rows) >= -TOL
+    assert max(gauge for *_, gauge, _ in rows) <= 1.02
+    assert sum(relaxed for *_, relaxed in rows) == 0

@@ -6,7 +6,15 @@ import numpy as np
 import pytest
 
 from humanoid_rmpc.plan.footsteps import FootstepPlan
-from humanoid_rmpc.plan.swing import LANDING_CLEARANCE, LANDING_CREEP, LANDING_SPEED, SWING_MOVE
+from humanoid_rmpc.plan.swing import (
+    LANDING_CLEARANCE,
+    LANDING_CREEP,
+    LANDING_SPEED,
+    LIFT_SHARE,
+    LOWER_MIN,
+    SWING_MOVE,
+    swing_height,
+)
 from humanoid_rmpc.scenario.schema import parse_scenario
 from humanoid_rmpc.sim.disturbance import DisturbanceSchedule
 from humanoid_rmpc.theory.margins import uncertainty_box
@@ -74,6 +82,31 @@ def test_swing_trajectory_derivatives_match_finite_differences(walk):
     end = plan.contact_targets(5.0 + 0.8 * SWING_MOVE[1]).left
     np.testing.assert_allclose(end.position[:2], [0.0, 0.6])
     assert end.position[2] > LANDING_CLEARANCE and 5.0 + 0.8 * SWING_MOVE[1] < 5.8 - LANDING_CREEP
+
+
+@pytest.mark.parametrize("duration", [0.3, 0.45, 0.6, 0.8, 1.2])
+def test_the_descent_is_never_shorter_than_lower_min_where_the_step_allows(duration):
+    """The height profile's descent (from the swing height to the creep's start, LANDING_CREEP
+    before the touchdown) lasts max(LIFT_SHARE·d, LOWER_MIN), but never starts before the lift
+    ends; it is C² at both ends (finite differences) and monotone."""
+    height, h = 0.05, 1e-8
+    lift = LIFT_SHARE * duration
+    creep = duration - LANDING_CREEP
+    start = max(creep - max(lift, LOWER_MIN), lift)
+    ts = np.linspace(0.0, duration - 1e-4, 2001)
+    z, dz, ddz = np.array([swing_height(t, duration, height) for t in ts]).T
+    up = (ts >= lift) & (ts <= start)
+    np.testing.assert_allclose(z[up], height, rtol=0.0, atol=1e-12)  # lifted, then held
+    assert np.all(z[(ts < lift - 1e-3) | (ts > start + 1e-3)] < height)  # rising, descending
+    assert np.all(np.diff(z[ts > start]) <= 1e-15)  # down all the way through the creep
+    for t in (lift, start, creep):  # the joints of the pieces: position, rate, acceleration
+        lo, hi = swing_height(t - h, duration, height), swing_height(t + h, duration, height)
+        np.testing.assert_allclose(lo[:2], hi[:2], atol=1e-5)
+        assert abs(lo[2] - hi[2]) < 1e-3
+    np.testing.assert_allclose(dz[1:-1], np.gradient(z, ts)[1:-1], atol=2e-3)
+    assert swing_height(creep, duration, height)[0] == pytest.approx(LANDING_CLEARANCE)
+    if creep - lift >= LOWER_MIN:  # room for the slow descent: it takes LOWER_MIN at least
+        assert creep - start >= LOWER_MIN - 1e-12
 
 
 def test_force_transfer_ramps_in_double_support(scenario_data):

@@ -10,7 +10,9 @@ meets the floor about ``LANDING_CLEARANCE / LANDING_SPEED`` after the creep star
 the planned touchdown whatever its tracking error of a few hundredths of a millimetre, and at
 that slow speed: a minimum-jerk descent to rest aimed 0.04 mm below the floor met it at ~10 mm/s,
 and the stiff sole contact answered with 25-75 N spikes on the landing foot (a CoP error of up to
-20 mm for a millisecond or two).
+20 mm for a millisecond or two). The descent takes at least ``LOWER_MIN``, starting earlier in
+short steps (after the lift, while the sole still moves horizontally), so that the sole reaches
+the creep without overshooting its clearance.
 """
 
 from __future__ import annotations
@@ -26,6 +28,11 @@ SWING_MOVE = (0.15, 0.85)
 LANDING_SPEED = 1.25e-3  # [m/s] descent speed when the sole meets the floor
 LANDING_CREEP = 0.1  # [s] duration of the constant-speed creep that ends at the touchdown
 LANDING_CLEARANCE = 1e-4  # [m] height of the sole target when the creep starts
+# [s] shortest descent: the sole's overshoot below its target at the end of the descent grows
+# with the descent's deceleration (~h/D²): with 0.05 m in 0.18 s (a 0.6 s step) it reached the
+# creep 0.07 mm below its target at −6 mm/s and, on one landing in thirteen, hit the floor at the
+# creep's start (134 N); in 0.24 s (a 0.8 s step) −3.3 mm/s, the creep kept (≤ 18 N)
+LOWER_MIN = 0.24
 
 
 def min_jerk(s: float) -> tuple[float, float, float]:
@@ -78,7 +85,7 @@ def swing_height(t: float, duration: float, height: float) -> tuple[float, float
         z, dz, ddz = stretched(min_jerk, t / duration, 0.0, LIFT_SHARE)
         return height * z, height * dz / duration, height * ddz / duration**2
     creep_start = duration - LANDING_CREEP
-    lower_start = max(creep_start - lift, lift)
+    lower_start = max(creep_start - max(lift, LOWER_MIN), lift)
     if t < lower_start:
         return height, 0.0, 0.0
     if t < creep_start:
