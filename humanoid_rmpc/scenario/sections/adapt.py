@@ -93,8 +93,8 @@ class AdaptParams:
         high=2.0,
         low_open=True,
         meaning="the soonest a retimed touchdown may come after the decision",
-        why="the sole must come down from the swing height (0.05 m) in at least 0.2 s, as a "
-        "0.6 s step does, before the 0.1 s landing creep",
+        why="the sole must come down from the swing height (0.05 m) in at least 0.2 s before "
+        "the 0.1 s landing creep (a planned step's descent takes 0.24 s)",
     )
     step_single_support: float = number(
         "step_single_support_s",
