@@ -112,8 +112,10 @@ def test_footstep_qp_is_kkt_optimal_with_the_cop_in_each_sole(
     last = hz.steps[-1]
     terminal = last.polygon.translate(_anchor(hz, last, f)) if last.relative else last.polygon
     assert np.all(terminal.H @ xi <= terminal.h + 1e-7 + sol.terminal_violation)
-    if scheme == "rcl":  # (30)
-        assert margins.tube_gauge(state - sol.initial_reference) <= 1 + 1e-9
+    if scheme == "rcl":  # (30); the relaxed QP's scale is its penalty's multipliers (~2e6
+        # here), and the KKT check above holds to 1e-10 of it: (30) to 1e-7, like the polygons
+        tol = 1e-7 if sol.relaxed else 1e-9
+        assert margins.tube_gauge(state - sol.initial_reference) <= 1 + tol
     A, B = lipm_matrices(setup.omega, setup.scenario.timing.mpc_period)
     for j in range(len(hz.steps)):  # (9)
         np.testing.assert_allclose(

@@ -31,6 +31,7 @@ from humanoid_rmpc.theory.margins import (
     robust_margins,
     uncertainty_box,
 )
+from humanoid_rmpc.theory.polygon_stack import PolygonStack
 from humanoid_rmpc.theory.sets import Polytope
 
 # [m] a margin_boundary p_d lies on the boundary of 𝒫 ⊖ 𝒩 ⊖ KZ up to rounding
@@ -52,6 +53,12 @@ class ControllerSetup:
         """Per plan phase i, the hull of the support polygons of phases i, i+1, … (the LIPM's
         divergence criterion, ``app.divergence``): built on first use, once per setup."""
         return ReachableSupport(self.plan.polygons())
+
+    @cached_property
+    def support_stack(self) -> PolygonStack:
+        """The plan's support polygons (phase i: ``support_stack.polygons[i]``) stacked, for the
+        CoP margins and the LIPM's fall check over a whole run at once: once per setup."""
+        return PolygonStack(self.plan.polygons())
 
 
 def uncertainty_sets(scenario: Scenario, omega: float) -> tuple[Polytope, Polytope]:

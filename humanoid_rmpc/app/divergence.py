@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from humanoid_rmpc.theory.polygon_stack import PolygonStack
 from humanoid_rmpc.theory.sets import Polytope
 
 if TYPE_CHECKING:
@@ -35,31 +36,13 @@ def reachable_hulls(polygons: list[Polytope]) -> list[Polytope]:
     return out[::-1]
 
 
-class ReachableSupport:
-    """The reachable hulls of a plan (``hulls[i]`` for phase i), with their half-planes stacked
-    (rows × phases, padded with rows that bound nothing) for distances over a whole run at once."""
+class ReachableSupport(PolygonStack):
+    """The reachable hulls of a plan (``hulls[i]`` for phase i), stacked for distances over a
+    whole run at once (:class:`~humanoid_rmpc.theory.polygon_stack.PolygonStack`)."""
 
     def __init__(self, polygons: list[Polytope]) -> None:
-        self.hulls = tuple(reachable_hulls(polygons))
-        rows = max(len(hull.h) for hull in self.hulls)
-        self._H = np.zeros((2, rows, len(self.hulls)))  # unit outward normals per axis
-        self._h = np.full((rows, len(self.hulls)), np.inf)  # [m] offsets
-        for i, hull in enumerate(self.hulls):
-            self._H[:, : len(hull.h), i] = hull.H.T
-            self._h[: len(hull.h), i] = hull.h
-
-    def margins(self, points: np.ndarray, phases: np.ndarray) -> np.ndarray:
-        """Signed distances [m] (> 0 inside) of points (n, 2) to the hull of each one's plan
-        phase (n,): the least slack of the unit-normal rows inside (exact), the Euclidean
-        distance to the polygon outside (``Polytope.signed_distance``)."""
-        H, h = self._H[:, :, phases], self._h[:, phases]
-        margin = (h - H[0] * points[:, 0] - H[1] * points[:, 1]).min(axis=0)
-        outside = margin < 0.0
-        if outside.any():  # rare: only after the CP has left
-            for phase in np.unique(phases[outside]):
-                ticks = outside & (phases == phase)
-                margin[ticks] = self.hulls[int(phase)].signed_distance(points[ticks])
-        return margin
+        super().__init__(reachable_hulls(polygons))
+        self.hulls = self.polygons
 
 
 def divergence(

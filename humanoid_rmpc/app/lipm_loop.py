@@ -1,8 +1,9 @@
 """The closed loop on the LIPM plant, a period at a time, with the per-tick log built once at the
 end (``runner.run`` takes this path for the LIPM; a test checks it against tick by tick).
 
-Per MPC period the loop does only what feeds back: the MPC solve from (x, propagated x_ref), and
-the state and reference at the period's end in closed form (``sim.lipm_batch``). Each period's
+Per MPC period the loop does only what feeds back: the MPC solve from (x, propagated x_ref), its
+QPs' state-independent parts prepared for the whole run (``control.mpc_planned``), and the state
+and reference at the period's end in closed form (``sim.lipm_batch``). Each period's
 start state, x_ref^0 and p_ref are kept; after the run every tick's state, CoPs, capture point
 and tube gauge follow from them in a few array operations, and so does the fall check: the
 first tick after which the capture point lies more than ``divergence`` outside the support
@@ -18,6 +19,8 @@ from humanoid_rmpc.app.controller import ControllerSetup
 from humanoid_rmpc.app.horizon import RunHorizons
 from humanoid_rmpc.app.run_log import complete_log
 from humanoid_rmpc.control.mpc import MpcInfeasible, RobustMpc
+from humanoid_rmpc.control.mpc_planned import PlannedMpc, planned_qps
+from humanoid_rmpc.control.qp import QpInfeasible
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.sim.disturbance import DisturbanceSchedule
 from humanoid_rmpc.sim.lipm_batch import LipmBatch
@@ -51,33 +54,45 @@ def run_lipm(
     cp_row = np.array([1.0, 1.0 / setup.omega])
     gone = plant.divergence  # [m] early stop: a supporting half-plane farther than this
     starts = np.empty((K, 2, 2))
-    references = np.empty((K, 2, 2))
-    cop_refs = np.empty((K, 2))
+    outputs = np.empty((K, 14))  # per period: p_ref^0, x_ref^0 and the period's end (_fused)
     solve_us = np.full(K, np.nan)
     relaxed = np.zeros(K, dtype=bool)
     N = timing.horizon
-    cop_plan = np.full((K, N, 2), np.nan)  # [m] each period's p_ref^0..N−1
-    cp_plan = np.full((K, N + 1, 2), np.nan)  # [m] and ξ_ref^0..N
+    qps = planned_qps(mpc.formulation, setup.tightened, horizons.phases, horizons.desired, K)
+    planned = PlannedMpc(mpc, qps)
+    open_loop = planned.open_loop
+    fused = [_fused(planned, *batch.end_maps(k)) for k in sorted({0, K - 1}) if K]
+    fused_of = [fused[0]] * (K - 1) + [fused[-1]] if K else []  # the last may be shorter
+    end_pushes = batch.end_pushes
     x, reference = state, state.copy()  # tracker.reset(x, c): x_ref = x, p_ref = c
     kept = []
     stop, done = "completed", K
     for k in range(K):
-        data = horizons.mpc_input(k, x, reference)
         if keep_mpc_inputs:
-            kept.append(data)
+            kept.append(horizons.mpc_input(k, x, reference))
+        M_u, M_x0, M_x, M_y, X = fused_of[k]
         try:
-            solution = mpc.solve(data)
+            try:
+                result = planned.solve(k, reference if open_loop else x)
+            except QpInfeasible as exc:  # relaxed (or MpcInfeasible, as RobustMpc.solve)
+                solution = planned.relax(k, horizons.mpc_input(k, x, reference), exc)
+                out = _first_outputs(solution) @ M_y
+                out += x.ravel() @ X
+                solve_us[k], relaxed[k] = solution.solve_time_us, True
+            else:
+                out = result.z @ M_u
+                if open_loop:
+                    out += reference.ravel() @ M_x0
+                    out += x.ravel() @ X
+                else:
+                    out += x.ravel() @ M_x
+                solve_us[k] = result.solve_time_us
         except (MpcInfeasible, SolverError) as exc:
             stop, done = f"MPC failed at t = {k * timing.mpc_period:.3f} s ({exc.status})", k
             break
-        solve_us[k] = solution.solve_time_us
-        relaxed[k] = solution.relaxed
-        cop_plan[k] = solution.cop_reference
-        predicted = solution.predicted  # (N + 1, axis, [c, ċ])
-        cp_plan[k] = predicted[:, :, 0] + predicted[:, :, 1] / setup.omega
-        x_ref0, p_ref = solution.initial_reference, solution.cop_reference[0]
-        starts[k], references[k], cop_refs[k] = x, x_ref0, p_ref
-        x, reference = batch.end_of_period(k, x, x_ref0, p_ref)
+        starts[k], outputs[k] = x, out
+        reference = out[6:10].reshape(2, 2)
+        x = (out[10:] + end_pushes[k]).reshape(2, 2)
         if progress is not None:
             progress(min((k + 1) * per, n_ticks), n_ticks)
         H, h = support[k]
@@ -85,23 +100,15 @@ def run_lipm(
             done = k + 1
             break
     periods = done
+    references = outputs[:, 2:6].reshape(K, 2, 2)
+    cop_refs = outputs[:, :2]
     ticks = min(periods * per, n_ticks)
     states, refs, commands, cops, after = batch.series(
         starts[:periods], references[:periods], cop_refs[:periods], ticks
     )
     # Fall: the first tick after which ξ is more than `divergence` outside 𝒫 of its period.
     tick_phase = np.repeat(period_phases[:periods], per)[:ticks]
-    fall = None
-    for phase in np.unique(tick_phase):
-        index = np.flatnonzero(tick_phase == phase)
-        polygon = setup.plan.phases[int(phase)].polygon
-        coarse = (after[index] @ polygon.H.T - polygon.h).max(axis=1) > 0.0
-        if coarse.any():
-            candidates = index[coarse]
-            out = -polygon.signed_distance(after[candidates]) > plant.divergence
-            if out.any():
-                first = int(candidates[np.argmax(out)])
-                fall = first if fall is None else min(fall, first)
+    fall = setup.support_stack.first_beyond(after, tick_phase, plant.divergence)
     fell = fall is not None
     if fell:
         ticks = fall + 1
@@ -123,15 +130,47 @@ def run_lipm(
         "phase": tick_phase[:ticks],
     }
     logged = done + 1 if stop.startswith("MPC failed") else periods  # a failed period: logged
+    cop_plan = np.full((logged, N, 2), np.nan)  # [m] each period's p_ref^0..N−1
+    cp_plan = np.full((logged, N + 1, 2), np.nan)  # [m] and ξ_ref^0..N
+    solved = min(logged, done)
+    planned_cops, predicted = planned.plans(solved)  # predicted: (·, N + 1, axis, [c, ċ])
+    cop_plan[:solved] = planned_cops
+    cp_plan[:solved] = predicted[..., 0] + predicted[..., 1] / setup.omega
     mpc_log = {
         "mpc_time": np.arange(logged) * timing.mpc_period,
         "mpc_solve_us": solve_us[:logged],
         "mpc_relaxed": relaxed[:logged],
-        "mpc_cop_plan": cop_plan[:logged],
-        "mpc_cp_plan": cp_plan[:logged],
+        "mpc_cop_plan": cop_plan,
+        "mpc_cp_plan": cp_plan,
         "mpc_force_offset": np.zeros((logged, 2)),  # nothing predicted in closed form
     }
     return complete_log(setup, log), mpc_log, stop, fell, (ticks * tau if fell else None), kept
+
+
+def _fused(planned: PlannedMpc, ref_map, forced, err_map) -> tuple:
+    """A period's outputs o = (p_ref^0 (2), x_ref^0 (4), x_ref and x at the period's end less
+    the pushes' part (4 + 4)), affine in the QP's u, x^0 and the start state x (flattened
+    (c_x, ċ_x, c_y, ċ_y)): o = u M_u + x^0 M_x0 + x X (CL, RCL: x^0 = x, o = u M_u + x M_x);
+    from the first outputs y (p, c, ċ of x then of y: PlannedMpc's) o = y M_y + x X."""
+    M_y, X = np.zeros((6, 14)), np.zeros((4, 14))
+    for a in range(2):
+        p, xr = 3 * a, slice(3 * a + 1, 3 * a + 3)
+        ref, end = slice(6 + 2 * a, 8 + 2 * a), slice(10 + 2 * a, 12 + 2 * a)
+        M_y[p, a] = 1.0
+        M_y[xr, 2 + 2 * a : 4 + 2 * a] = np.eye(2)
+        M_y[xr, ref] = ref_map  # x_ref^n = x_ref^0 A^n + p_ref F_n
+        M_y[p, ref] = forced
+        M_y[:, end] = M_y[:, ref]  # x^n = x_ref^n + (x − x_ref^0) A_cl^n (+ the pushes)
+        M_y[xr, end] -= err_map
+        X[2 * a : 2 * a + 2, end] = err_map
+    M_u, M_x0 = planned.output_u @ M_y, planned.output_x0 @ M_y
+    return M_u, M_x0, M_x0 + X, M_y, X
+
+
+def _first_outputs(solution) -> np.ndarray:
+    """y (6,) = (p_ref^0, c_ref^0, ċ_ref^0) of x then of y, of an MpcSolution."""
+    p, x = solution.cop_reference[0], solution.initial_reference
+    return np.array([p[0], x[0, 0], x[0, 1], p[1], x[1, 0], x[1, 1]])
 
 
 def _state_after(batch, starts, references, cop_refs, ticks):

@@ -72,12 +72,10 @@ def complete_log(setup: ControllerSetup, log: dict[str, np.ndarray]) -> dict[str
     log["capture_point"] = com + vel / setup.omega
     airborne = np.isnan(cop).any(axis=1)  # no foot on the ground: no CoP, counted as outside
     margin = np.full(n, -np.inf)
-    phases = log["phase"]
-    for phase in np.unique(phases):
-        ticks = (phases == phase) & ~airborne
-        if ticks.any():
-            polygon = setup.plan.phases[int(phase)].polygon
-            margin[ticks] = polygon.signed_distance(cop[ticks])
+    grounded = ~airborne
+    if grounded.any():
+        phases = log["phase"].astype(np.intp)
+        margin[grounded] = setup.support_stack.margins(cop[grounded], phases[grounded])
     log["support_margin"] = margin
     errors = np.stack([com - ref[:, :, 0], vel - ref[:, :, 1]], axis=-1)
     log["tube_gauge"] = setup.margins.tube_gauges(errors) if n else np.zeros(0)

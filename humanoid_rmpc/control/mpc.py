@@ -114,6 +114,7 @@ class MpcFormulation:
         # The same from the whitened u directly: u @ out_u → (2 axes · (3N + 2)).
         Rinv = self.cost.factor_inverse
         self.out_u = np.hstack([Rinv[index, :].T @ self.out_y for index in self.cost.index])
+        self.planned: dict = {}  # QP data of planned runs (control.mpc_planned)
 
 
 class RobustMpc:
@@ -183,11 +184,17 @@ class RobustMpc:
         try:
             result = self._backend.solve(*problem)
         except QpInfeasible as exc:
-            if self.on_infeasible != "relax":
-                raise MpcInfeasible("MPC infeasible", exc.status, exc.problem) from exc
-            result = self._relaxed_backend.solve(*self.relaxed_problem(problem, entry))
-            return self.solution_from(data, result, relaxed=True)
+            return self.relax(data, exc, (problem, entry))
         return self.solution_from(data, result, relaxed=False)
+
+    def relax(self, data: MpcInput, exc: QpInfeasible, built=None) -> MpcSolution:
+        """After the QP of ``data`` was found infeasible (``exc``): the least-violation QP's
+        solution, or MpcInfeasible when the scenario does not relax."""
+        if self.on_infeasible != "relax":
+            raise MpcInfeasible("MPC infeasible", exc.status, exc.problem) from exc
+        problem, entry = built if built is not None else self._build(data)
+        result = self._relaxed_backend.solve(*self.relaxed_problem(problem, entry))
+        return self.solution_from(data, result, relaxed=True)
 
     def decision(self, u: np.ndarray) -> np.ndarray:
         """z = R⁻¹ u: the capture points ξ^1..N per axis, then RCL's w1, w2."""

@@ -46,6 +46,15 @@ class Sequence(NamedTuple):
     polygons: tuple  # keeps the polygons (and so their ids) alive
 
 
+class PlannedRows(NamedTuple):
+    """The constraints of every period of a planned run (:meth:`HorizonConstraints.planned`)."""
+
+    C: list[np.ndarray]  # per period (m, n), one object per sequence of shapes
+    lo: np.ndarray  # (K, m) without the x^0 term of step 0
+    hi: np.ndarray  # (K, m)
+    shift: np.ndarray  # (K, m, 4) the x^0 term: lo − shift @ x^0 (rows past step 0: zero)
+
+
 def two_sided_rows(polygon: Polytope) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(normals (k, 2), lo (k,), hi (k,)) with {x | lo ≤ normals x ≤ hi} = the polygon.
 
@@ -158,21 +167,12 @@ class HorizonConstraints:
             return entry
         if len(polygons) != self.horizon:
             raise ValueError(f"expected {self.horizon} polygons, got {len(polygons)}")
-        N, M = self.horizon, self.max_rows
+        N = self.horizon
         try:  # registered polygons: one C-level lookup each
             slots = np.fromiter(map(self._slot_of.__getitem__, key), np.intp, N + 1)
         except KeyError:
             slots = np.array([self._slot(p) for p in (*polygons, terminal)])
-        shape_index = self._slot_shape[slots]
-        shapes = shape_index.tobytes()
-        shaped = cache.get(shapes)
-        if shaped is None:
-            H = self._rows[shape_index]  # (N + 1, M, 2)
-            C = np.empty((self.m, self.n))
-            C[: N * M] = (H[:N] @ self._cop_rows).reshape(N * M, self.n)
-            C[self.terminal] = H[N] @ self._terminal_rows
-            C[N * M + M :] = self._tail
-            shaped = cache[shapes] = (C, H[0], {}, H)
+        shapes, shaped = self._shaped(self._slot_shape[slots], cache)
         lo = np.concatenate([self._lo[slots].ravel(), self._tail_lo])
         hi = np.concatenate([self._hi[slots].ravel(), self._tail_hi])
         if len(cache) >= CACHE_SIZE:
@@ -182,6 +182,48 @@ class HorizonConstraints:
             shaped[0], lo, hi, shaped[1], shaped[3], shaped[2], (*polygons, terminal)
         )
         return entry
+
+    def _shaped(self, shape_index: np.ndarray, cache: dict) -> tuple[bytes, tuple]:
+        """(key, (C, step 0's normals, {}, every step's normals)) of a sequence of shapes
+        (N + 1,), built on first sight and kept in ``cache``."""
+        shapes = shape_index.tobytes()
+        shaped = cache.get(shapes)
+        if shaped is None:
+            N, M = self.horizon, self.max_rows
+            H = self._rows[shape_index]  # (N + 1, M, 2)
+            C = np.empty((self.m, self.n))
+            C[: N * M] = (H[:N] @ self._cop_rows).reshape(N * M, self.n)
+            C[self.terminal] = H[N] @ self._terminal_rows
+            C[N * M + M :] = self._tail
+            shaped = cache[shapes] = (C, H[0], {}, H)
+        return shapes, shaped
+
+    def planned(self, polygons: list[Polytope], steps: np.ndarray, periods: int) -> PlannedRows:
+        """The constraints of every period k < ``periods`` of a run whose step i has the
+        polygon ``polygons[steps[i]]`` (period k: steps k … k + N − 1, the last also terminal),
+        gathered at once (``control.mpc_planned``)."""
+        N, M, K = self.horizon, self.max_rows, periods
+        slot = np.array([self._slot(p) for p in polygons], dtype=np.intp)
+        window = np.arange(K)[:, None] + np.minimum(np.arange(N + 1), N - 1)[None, :]
+        slots = slot[np.asarray(steps)[window]]  # (K, N + 1)
+        tail = len(self._tail_lo)
+        lo = np.empty((K, self.m))
+        hi = np.empty((K, self.m))
+        lo[:, : (N + 1) * M] = self._lo[slots].reshape(K, -1)
+        hi[:, : (N + 1) * M] = self._hi[slots].reshape(K, -1)
+        lo[:, self.m - tail :] = self._tail_lo
+        hi[:, self.m - tail :] = self._tail_hi
+        shape_index = self._slot_shape[slots]
+        unique, which = np.unique(shape_index, axis=0, return_inverse=True)
+        cache: dict = {}
+        C = [self._shaped(row, cache)[1][0] for row in unique]
+        # step 0's bounds less H_0 p^0's x^0 part: a map from x^0 (2 axes × [c, ċ]) per row
+        first = self._rows[shape_index[:, 0]]  # (K, M, 2 axes)
+        shift = np.zeros((K, self.m, 2, 2))
+        shift[:, :M] = first[:, :, :, None] * self._cop0_x0
+        return PlannedRows(
+            C=[C[i] for i in np.ravel(which)], lo=lo, hi=hi, shift=shift.reshape(K, self.m, 4)
+        )
 
     def bounds(
         self, entry: Sequence, x0: np.ndarray, offset: np.ndarray | None = None

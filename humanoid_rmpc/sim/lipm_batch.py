@@ -14,9 +14,33 @@ checks this against tick-by-tick stepping.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from humanoid_rmpc.theory.lipm import push_to_uncertainty
+
+
+@lru_cache(maxsize=16)
+def _period_maps(A_bytes: bytes, B_bytes: bytes, gain_bytes: bytes, n: int) -> tuple:
+    """(A^i, F_i, A_cl^i for i = 0 … n, and the map of a period's v^l onto δ^i), read-only,
+    for the LIPM (A, B) of a plant under the gain K (each given as its float64 bytes): the same
+    for every run of a setup, so computed once."""
+    A = np.frombuffer(A_bytes).reshape(2, 2)
+    B = np.frombuffer(B_bytes)
+    closed = A + np.outer(B, np.frombuffer(gain_bytes))
+    ref_free = np.array([np.linalg.matrix_power(A, i) for i in range(n + 1)])
+    ref_forced = np.zeros((n + 1, 2))
+    for i in range(1, n + 1):
+        ref_forced[i] = A @ ref_forced[i - 1] + B
+    err_free = np.array([np.linalg.matrix_power(closed, i) for i in range(n + 1)])
+    conv = np.zeros((n + 1, 2, n))  # δ^i = A_cl^i δ^0 + Σ_l conv[i, :, l] v^l
+    for i in range(1, n + 1):
+        conv[i, :, : i - 1] = closed @ conv[i - 1, :, : i - 1]
+        conv[i, :, i - 1] = B
+    for array in (ref_free, ref_forced, err_free, conv):
+        array.setflags(write=False)
+    return ref_free, ref_forced, err_free, conv
 
 
 class LipmBatch:
@@ -26,19 +50,14 @@ class LipmBatch:
         ticks = len(pushes)
         self.ticks, self.per = ticks, per
         self.periods = -(-ticks // per)
-        A, B = plant.A, plant.B
-        closed = A + np.outer(B, gain)
         n = per
-        self.ref_free = np.array([np.linalg.matrix_power(A, i) for i in range(n + 1)])
-        self.ref_forced = np.zeros((n + 1, 2))
-        for i in range(1, n + 1):
-            self.ref_forced[i] = A @ self.ref_forced[i - 1] + B
-        self.err_free = np.array([np.linalg.matrix_power(closed, i) for i in range(n + 1)])
-        conv = np.zeros((n + 1, 2, n))  # δ^i = A_cl^i δ^0 + Σ_l conv[i, :, l] v^l
-        for i in range(1, n + 1):
-            conv[i, :, : i - 1] = closed @ conv[i - 1, :, : i - 1]
-            conv[i, :, i - 1] = B
         self.gain = np.asarray(gain, dtype=float)
+        self.ref_free, self.ref_forced, self.err_free, conv = _period_maps(
+            np.asarray(plant.A, dtype=float).tobytes(),
+            np.asarray(plant.B, dtype=float).tobytes(),
+            self.gain.tobytes(),
+            n,
+        )
         self.pushes = pushes  # (ticks, 2) [N]
         self.model_errors = plant.draw_errors(ticks)  # g (ticks, 2) [m]
         v = push_to_uncertainty(pushes, plant.mass, plant.omega) + self.model_errors
@@ -56,12 +75,16 @@ class LipmBatch:
     def _end_maps(self, n: int) -> tuple:
         return (self.ref_free[n].T, self.ref_forced[n], self.err_free[n].T, n)
 
-    def end_of_period(self, k: int, state, reference, cop_reference):
-        """(state, reference propagated) at the end of period k, from its start state, x_ref^0
-        and p_ref ((2 axes, 2) each; p_ref (2,))."""
-        ref_map, forced, err_map, n = self._end[k]
-        ref = reference @ ref_map + cop_reference[:, None] * forced
-        return ref + (state - reference) @ err_map + self.err_pushed[k, n], ref
+    def end_maps(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Period k's maps to its end: x_ref^n = x_ref^0 @ ref_map + p_ref · forced and
+        δ^n = δ^0 @ err_map + (the pushes' part, :attr:`end_pushes`), per axis (row vectors)."""
+        return self._end[k][:3]
+
+    @property
+    def end_pushes(self) -> np.ndarray:
+        """(periods, 4) δ's disturbance part at each period's end, (c_x, ċ_x, c_y, ċ_y)."""
+        ends = [n for *_, n in self._end]
+        return self.err_pushed[np.arange(self.periods), ends].reshape(self.periods, 4)
 
     def series(self, states, references, cop_references, ticks: int):
         """Per tick, for the first ``ticks`` ticks: states, references, commanded CoPs, applied

@@ -46,16 +46,18 @@ class Backend:
         self._H = self._C = None
 
     def solve(self, H, g, C, l, u) -> QpResult:
+        return self.solve_within(H, g, C, np.maximum(l, -INF), np.minimum(u, INF))
+
+    def solve_within(self, H, g, C, lower, upper) -> QpResult:
+        """:meth:`solve` with bounds already within ±INF (infinite ones given as ∓INF)."""
         if C is not self._C and C.shape != (self.m, self.n):
             raise ValueError(f"C has shape {C.shape}, expected {(self.m, self.n)}")
-        lower = np.maximum(l, -INF)
-        upper = np.minimum(u, INF)
         t0 = time.perf_counter()
         if self._model is None:
             model = daqp.Model()
             flag, _ = model.setup(H, g, C, upper, lower, self._sense)
             if flag < 0:
-                raise SolverError("DAQP setup failed", _status(flag), (H, g, C, l, u))
+                raise SolverError("DAQP setup failed", _status(flag), (H, g, C, lower, upper))
             self._model = model
         else:
             if C is not self._C and H is not self._H:
@@ -68,12 +70,12 @@ class Backend:
                 flag = self._model.update(f=g, bupper=upper, blower=lower)
             if flag < 0:
                 self._model = None  # set up afresh next time
-                raise SolverError("DAQP update failed", _status(flag), (H, g, C, l, u))
+                raise SolverError("DAQP update failed", _status(flag), (H, g, C, lower, upper))
         self._H, self._C = H, C
         z, _, flag, info = self._model.solve()
         elapsed = (time.perf_counter() - t0) * 1e6
         if flag == -1:
-            raise QpInfeasible("DAQP: the QP is infeasible", "infeasible", (H, g, C, l, u))
+            raise QpInfeasible("DAQP: the QP is infeasible", "infeasible", (H, g, C, lower, upper))
         if flag < 1:
-            raise SolverError("DAQP failed", _status(flag), (H, g, C, l, u))
+            raise SolverError("DAQP failed", _status(flag), (H, g, C, lower, upper))
         return QpResult(z, info["lam"], "solved", int(info["iterations"]), elapsed)

@@ -1,0 +1,129 @@
+"""The MPC of a run whose horizons are all known before it starts: a fixed plan and no
+predicted force (the LIPM's closed-form loop, ``app.lipm_loop``).
+
+From one period to the next :class:`~humanoid_rmpc.control.mpc.RobustMpc`'s QP changes through
+x^0 (the gradient's x^0 term and the bounds of step 0) and through the horizon's polygons and
+desired CoPs, which a fixed plan gives for the whole run. So everything but the x^0 terms is
+computed for every period at once before the run: the gradients' p_d and c_d parts (one matrix
+product), the bounds and C of each period's polygon sequence (gathered from the polygons'
+padded rows, C one object per sequence of shapes), and the map from x^0 to the shift of step 0's
+bounds. A period is then three small products, the backend's call and the six numbers the loop
+feeds back (p_ref^0 and x_ref^0 per axis); every period's plans over the horizon (p_ref and
+x_ref) follow after the run from the stored solutions in one product.
+
+The QP of every period is the one ``RobustMpc.build`` makes (tests compare them), solved by the
+same backend; a period whose QP is infeasible goes through ``RobustMpc.relax`` as in its
+``solve``.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from humanoid_rmpc.control.mpc import MpcFormulation, RobustMpc
+from humanoid_rmpc.control.qp import QpInfeasible
+from humanoid_rmpc.control.qp_backends.daqp_backend import INF
+
+PLANNED_RUNS = 8  # plans whose QP data a formulation keeps
+
+
+class PlannedQps(NamedTuple):
+    """Every period's QP data of a planned run but the x^0 terms (:func:`planned_qps`)."""
+
+    gradient: np.ndarray  # (K, n) R⁻ᵀ g less its x^0 term
+    C: list[np.ndarray]  # per period (m, n), one object per sequence of shapes
+    lo: np.ndarray  # (K, m) bounds less the x^0 term of step 0, clipped to ±INF
+    hi: np.ndarray  # (K, m)
+    shift: np.ndarray  # (K, m, 4) the x^0 term of the bounds: lo − shift @ x^0
+
+
+def planned_qps(
+    formulation: MpcFormulation, polygons: list, steps: np.ndarray, desired: np.ndarray, K: int
+) -> PlannedQps:
+    """The QP data of periods 0 … K−1 when step i of the run's grid (t = iT) has the polygon
+    ``polygons[steps[i]]`` and the desired CoP ``desired[i]``, kept on the formulation (built
+    once per setup, like its polygons' rows) for the runs of the same plan."""
+    key = (id(polygons), np.asarray(steps).tobytes(), np.asarray(desired).tobytes(), K)
+    cache = formulation.planned
+    entry = cache.get(key)
+    if entry is not None and entry[0] is polygons:
+        return entry[1]
+    N, cost = formulation.horizon, formulation.cost
+    window = np.arange(K)[:, None] + np.arange(N)[None, :]
+    gradient = desired[window].reshape(K, 2 * N) @ cost.w_cop.T  # p_d of steps 0 … N−1
+    if cost.w_com is not None:  # c_d of states 1 … N
+        gradient += desired[window + 1].reshape(K, 2 * N) @ cost.w_com.T
+    # (the desired CoM velocity is zero: its gradient term vanishes)
+    rows = formulation.constraints.planned(polygons, steps, K)
+    qps = PlannedQps(
+        gradient=gradient,
+        C=rows.C,
+        lo=np.clip(rows.lo, -INF, INF),
+        hi=np.clip(rows.hi, -INF, INF),
+        shift=rows.shift,
+    )
+    if len(cache) >= PLANNED_RUNS:
+        cache.clear()
+    cache[key] = (polygons, qps)  # the entry keeps the polygons, so their id, alive
+    return qps
+
+
+class PlannedMpc:
+    """``mpc`` over the K periods of a planned run (:func:`planned_qps`), on its DAQP backend."""
+
+    def __init__(self, mpc: RobustMpc, qps: PlannedQps) -> None:
+        N, K, n = mpc.horizon, len(qps.lo), mpc.n
+        self.mpc, self.horizon, self.periods, self.n = mpc, N, K, n
+        self.open_loop = mpc.scheme == "ol"  # x^0 of the QP: the reference (OL) or the state
+        self._gradient, self._w_x0 = qps.gradient, mpc.cost.w_x0
+        self._C, self._lo, self._hi, self._shift = qps.C, qps.lo, qps.hi, qps.shift
+        self._identity = mpc._identity
+        backend = mpc._backend  # DAQP (bounds clipped once, in planned_qps), else any backend
+        self._solve = getattr(backend, "solve_within", backend.solve)
+        # y = (p_ref^0, c_ref^0, ċ_ref^0) of x then of y, affine in u and x^0 (per axis)
+        f = mpc.formulation
+        per_axis = 3 * N + 2
+        columns = [0, N, 2 * N + 1]
+        self.output_u = f.out_u[:, [a * per_axis + c for a in range(2) for c in columns]].copy()
+        self.output_x0 = np.zeros((4, 6))  # x^0 flattened (c_x, ċ_x, c_y, ċ_y) → y
+        for a in range(2):
+            self.output_x0[2 * a : 2 * a + 2, 3 * a : 3 * a + 3] = f.out_x0[:, columns]
+        self._u = np.zeros((K, n))
+        self._x0 = np.zeros((K, 2, 2))
+        self._relaxed: dict[int, object] = {}  # k → MpcSolution of a relaxed period
+
+    def solve(self, k: int, x0: np.ndarray):
+        """The QpResult of period k from its x^0 (2, 2) (the measured state; OL: the tracker's
+        reference); y = u @ output_u + x^0 @ output_x0. Raises QpInfeasible (then
+        :meth:`relax`) or SolverError as the backend does."""
+        x = x0.ravel()
+        g = self._w_x0 @ x
+        g += self._gradient[k]
+        shift = self._shift[k] @ x
+        result = self._solve(
+            self._identity, g, self._C[k], self._lo[k] - shift, self._hi[k] - shift
+        )
+        self._u[k] = result.z
+        self._x0[k] = x0
+        return result
+
+    def relax(self, k: int, data, exc: QpInfeasible):
+        """The relaxed period k (``data``: its MpcInput), as ``RobustMpc.solve`` relaxes."""
+        solution = self.mpc.relax(data, exc)
+        self._relaxed[k] = solution
+        return solution
+
+    def plans(self, periods: int) -> tuple[np.ndarray, np.ndarray]:
+        """p_ref^0 … p_ref^{N−1} (periods, N, 2) and x_ref^0 … x_ref^N (periods, N + 1, 2, 2) of
+        the first ``periods`` periods, as ``RobustMpc.solution_from`` gives them."""
+        N, f = self.horizon, self.mpc.formulation
+        out = (self._u[:periods] @ f.out_u).reshape(periods, 2, -1)
+        out += self._x0[:periods] @ f.out_x0  # (periods, axis, 3N + 2)
+        cop = out[:, :, :N].transpose(0, 2, 1)
+        predicted = out[:, :, N:].reshape(periods, 2, 2, N + 1).transpose(0, 3, 1, 2)
+        for k, solution in self._relaxed.items():
+            if k < periods:
+                cop[k], predicted[k] = solution.cop_reference, solution.predicted
+        return cop, predicted
