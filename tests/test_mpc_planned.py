@@ -41,17 +41,17 @@ def test_every_period_is_robust_mpcs_qp_and_solution(scenario_data, name, scheme
         x0 = data.reference_state if scheme == "ol" else data.state
         x = x0.ravel()
         _, g, C, lo, hi = reference_mpc.build(data)
-        np.testing.assert_allclose(mpc.cost.w_x0 @ x + qps.gradient[k], g, rtol=0, atol=1e-12)
-        np.testing.assert_array_equal(qps.C[k], C)
-        shift = qps.shift[k] @ x
-        np.testing.assert_allclose(qps.lo[k] - shift, np.clip(lo, -INF, INF), atol=1e-14)
-        np.testing.assert_allclose(qps.hi[k] - shift, np.clip(hi, -INF, INF), atol=1e-14)
+        g_k, C_k, lo_k, hi_k = planned.problem(k, x)
+        np.testing.assert_allclose(g_k, g, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(C_k, C)
+        np.testing.assert_allclose(lo_k, np.clip(lo, -INF, INF), atol=1e-14)
+        np.testing.assert_allclose(hi_k, np.clip(hi, -INF, INF), atol=1e-14)
         expected = reference_mpc.solve(data)
-        result_k = planned.solve(k, x0)
+        result_k = planned.solve(k, x)
         y = result_k.z @ planned.output_u + x @ planned.output_x0  # (p, c, ċ) of x, then of y
         np.testing.assert_allclose(y[[0, 3]], expected.cop_reference[0], atol=1e-9)
         np.testing.assert_allclose(y[[1, 2, 4, 5]], expected.initial_reference.ravel(), atol=1e-9)
-        walking += k > 0 and qps.C[k] is not qps.C[k - 1]
+        walking += k > 0 and C_k is not qps.C[k - 1]
     assert walking > 10  # the constraint matrix changed from period to period while walking
 
 

@@ -51,10 +51,9 @@ def run_lipm(
     horizons = RunHorizons(setup, K)
     period_phases = horizons.phases[:K]
     support = _support_rows(setup, period_phases)
-    cp_row = np.array([1.0, 1.0 / setup.omega])
     gone = plant.divergence  # [m] early stop: a supporting half-plane farther than this
-    starts = np.empty((K, 2, 2))
-    outputs = np.empty((K, 14))  # per period: p_ref^0, x_ref^0 and the period's end (_fused)
+    starts = np.empty((K, 4))  # per period: x^0 flattened (c_x, ċ_x, c_y, ċ_y)
+    outputs = np.empty((K, 14))  # and p_ref^0, x_ref^0 and the period's end (_fused)
     solve_us = np.full(K, np.nan)
     relaxed = np.zeros(K, dtype=bool)
     N = timing.horizon
@@ -64,42 +63,46 @@ def run_lipm(
     fused = [_fused(planned, *batch.end_maps(k)) for k in sorted({0, K - 1}) if K]
     fused_of = [fused[0]] * (K - 1) + [fused[-1]] if K else []  # the last may be shorter
     end_pushes = batch.end_pushes
-    x, reference = state, state.copy()  # tracker.reset(x, c): x_ref = x, p_ref = c
+    capture = np.kron(np.eye(2), [1.0, 1.0 / setup.omega])  # (2, 4): ξ of a flat state
+    x = state.ravel().copy()  # tracker.reset(x, c): x_ref = x, p_ref = c
+    reference = x.copy()
     kept = []
     stop, done = "completed", K
     for k in range(K):
         if keep_mpc_inputs:
-            kept.append(horizons.mpc_input(k, x, reference))
+            kept.append(horizons.mpc_input(k, x.reshape(2, 2), reference.reshape(2, 2)))
         M_u, M_x0, M_x, M_y, X = fused_of[k]
         try:
             try:
                 result = planned.solve(k, reference if open_loop else x)
             except QpInfeasible as exc:  # relaxed (or MpcInfeasible, as RobustMpc.solve)
-                solution = planned.relax(k, horizons.mpc_input(k, x, reference), exc)
+                data = horizons.mpc_input(k, x.reshape(2, 2), reference.reshape(2, 2))
+                solution = planned.relax(k, data, exc)
                 out = _first_outputs(solution) @ M_y
-                out += x.ravel() @ X
+                out += x @ X
                 solve_us[k], relaxed[k] = solution.solve_time_us, True
             else:
                 out = result.z @ M_u
                 if open_loop:
-                    out += reference.ravel() @ M_x0
-                    out += x.ravel() @ X
+                    out += reference @ M_x0
+                    out += x @ X
                 else:
-                    out += x.ravel() @ M_x
+                    out += x @ M_x
                 solve_us[k] = result.solve_time_us
         except (MpcInfeasible, SolverError) as exc:
             stop, done = f"MPC failed at t = {k * timing.mpc_period:.3f} s ({exc.status})", k
             break
         starts[k], outputs[k] = x, out
-        reference = out[6:10].reshape(2, 2)
-        x = (out[10:] + end_pushes[k]).reshape(2, 2)
+        reference = out[6:10]
+        x = out[10:] + end_pushes[k]
         if progress is not None:
             progress(min((k + 1) * per, n_ticks), n_ticks)
         H, h = support[k]
-        if (H @ (x @ cp_row) - h).max() > gone:
+        if (H @ (capture @ x) - h).max() > gone:
             done = k + 1
             break
     periods = done
+    starts = starts.reshape(K, 2, 2)
     references = outputs[:, 2:6].reshape(K, 2, 2)
     cop_refs = outputs[:, :2]
     ticks = min(periods * per, n_ticks)

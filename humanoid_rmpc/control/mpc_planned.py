@@ -30,13 +30,12 @@ PLANNED_RUNS = 8  # plans whose QP data a formulation keeps
 
 
 class PlannedQps(NamedTuple):
-    """Every period's QP data of a planned run but the x^0 terms (:func:`planned_qps`)."""
+    """Every period's QP data of a planned run as affine maps of its x^0 (:func:`planned_qps`):
+    (g, l, u) = maps[k] @ x^0 + base[k], x^0 flattened (c_x, ċ_x, c_y, ċ_y)."""
 
-    gradient: np.ndarray  # (K, n) R⁻ᵀ g less its x^0 term
+    maps: np.ndarray  # (K, n + 2m, 4): R⁻ᵀ g's x^0 term, then minus the bounds' x^0 term twice
+    base: np.ndarray  # (K, n + 2m): the rest of g, l (clipped to ±INF) and u
     C: list[np.ndarray]  # per period (m, n), one object per sequence of shapes
-    lo: np.ndarray  # (K, m) bounds less the x^0 term of step 0, clipped to ±INF
-    hi: np.ndarray  # (K, m)
-    shift: np.ndarray  # (K, m, 4) the x^0 term of the bounds: lo − shift @ x^0
 
 
 def planned_qps(
@@ -57,13 +56,14 @@ def planned_qps(
         gradient += desired[window + 1].reshape(K, 2 * N) @ cost.w_com.T
     # (the desired CoM velocity is zero: its gradient term vanishes)
     rows = formulation.constraints.planned(polygons, steps, K)
-    qps = PlannedQps(
-        gradient=gradient,
-        C=rows.C,
-        lo=np.clip(rows.lo, -INF, INF),
-        hi=np.clip(rows.hi, -INF, INF),
-        shift=rows.shift,
+    n = formulation.n
+    maps = np.empty((K, n + 2 * formulation.m, 4))
+    maps[:, :n] = cost.w_x0
+    maps[:, n:] = -np.concatenate([rows.shift, rows.shift], axis=1)
+    base = np.concatenate(
+        [gradient, np.clip(rows.lo, -INF, INF), np.clip(rows.hi, -INF, INF)], axis=1
     )
+    qps = PlannedQps(maps=maps, base=base, C=rows.C)
     if len(cache) >= PLANNED_RUNS:
         cache.clear()
     cache[key] = (polygons, qps)  # the entry keeps the polygons, so their id, alive
@@ -74,11 +74,10 @@ class PlannedMpc:
     """``mpc`` over the K periods of a planned run (:func:`planned_qps`), on its DAQP backend."""
 
     def __init__(self, mpc: RobustMpc, qps: PlannedQps) -> None:
-        N, K, n = mpc.horizon, len(qps.lo), mpc.n
-        self.mpc, self.horizon, self.periods, self.n = mpc, N, K, n
+        N, K, n, m = mpc.horizon, len(qps.base), mpc.n, mpc.m
+        self.mpc, self.horizon, self.periods, self.n, self.m = mpc, N, K, n, m
         self.open_loop = mpc.scheme == "ol"  # x^0 of the QP: the reference (OL) or the state
-        self._gradient, self._w_x0 = qps.gradient, mpc.cost.w_x0
-        self._C, self._lo, self._hi, self._shift = qps.C, qps.lo, qps.hi, qps.shift
+        self._maps, self._base, self._C = qps.maps, qps.base, qps.C
         self._identity = mpc._identity
         backend = mpc._backend  # DAQP (bounds clipped once, in planned_qps), else any backend
         self._solve = getattr(backend, "solve_within", backend.solve)
@@ -91,20 +90,24 @@ class PlannedMpc:
         for a in range(2):
             self.output_x0[2 * a : 2 * a + 2, 3 * a : 3 * a + 3] = f.out_x0[:, columns]
         self._u = np.zeros((K, n))
-        self._x0 = np.zeros((K, 2, 2))
+        self._x0 = np.zeros((K, 4))
         self._relaxed: dict[int, object] = {}  # k → MpcSolution of a relaxed period
 
+    def problem(self, k: int, x0: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(g, C, l, u) of period k's QP (H = I) from its x^0 (4,) flattened."""
+        n, m = self.n, self.m
+        v = self._maps[k] @ x0
+        v += self._base[k]
+        return v[:n], self._C[k], v[n : n + m], v[n + m :]
+
     def solve(self, k: int, x0: np.ndarray):
-        """The QpResult of period k from its x^0 (2, 2) (the measured state; OL: the tracker's
-        reference); y = u @ output_u + x^0 @ output_x0. Raises QpInfeasible (then
-        :meth:`relax`) or SolverError as the backend does."""
-        x = x0.ravel()
-        g = self._w_x0 @ x
-        g += self._gradient[k]
-        shift = self._shift[k] @ x
-        result = self._solve(
-            self._identity, g, self._C[k], self._lo[k] - shift, self._hi[k] - shift
-        )
+        """The QpResult of period k from its x^0 (4,) flattened (c_x, ċ_x, c_y, ċ_y): the
+        measured state, OL the tracker's reference; y = u @ output_u + x^0 @ output_x0. Raises
+        QpInfeasible (then :meth:`relax`) or SolverError as the backend does."""
+        n, m = self.n, self.m
+        v = self._maps[k] @ x0
+        v += self._base[k]
+        result = self._solve(self._identity, v[:n], self._C[k], v[n : n + m], v[n + m :])
         self._u[k] = result.z
         self._x0[k] = x0
         return result
@@ -120,7 +123,7 @@ class PlannedMpc:
         the first ``periods`` periods, as ``RobustMpc.solution_from`` gives them."""
         N, f = self.horizon, self.mpc.formulation
         out = (self._u[:periods] @ f.out_u).reshape(periods, 2, -1)
-        out += self._x0[:periods] @ f.out_x0  # (periods, axis, 3N + 2)
+        out += self._x0[:periods].reshape(-1, 2, 2) @ f.out_x0  # (periods, axis, 3N + 2)
         cop = out[:, :, :N].transpose(0, 2, 1)
         predicted = out[:, :, N:].reshape(periods, 2, 2, N + 1).transpose(0, 3, 1, 2)
         for k, solution in self._relaxed.items():

@@ -91,10 +91,27 @@ class RobustMargins:
 
     def tube_gauges(self, errors: np.ndarray) -> np.ndarray:
         """:meth:`tube_gauge` of each of n errors (n, 2 axes, 2)."""
+        errors = np.asarray(errors, dtype=float)
+        if self._gauge_rows is not None:  # W_t with the origin inside: one product
+            values = self._gauge_rows @ errors.reshape(-1, 4).T  # (rows · generators, n)
+            return values.max(axis=0, initial=0.0)
         # (n, axis, state) @ G⁻ᵀ → (n, axis, generator); both generators' coordinates at once.
-        coords = np.asarray(errors, dtype=float) @ self._tube_inverse.T
+        coords = errors @ self._tube_inverse.T
         points = coords.transpose(0, 2, 1).reshape(-1, 2)  # (n · 2 generators, axis)
         return _gauges(self.tube_set, points).reshape(-1, 2).max(axis=1)
+
+    @cached_property
+    def _gauge_rows(self) -> np.ndarray | None:
+        """When every row of W_t has h > 0: the gauge of δ is max(0, max_{j, r} (H_r / h_r) ·
+        (G⁻¹ δ)_j), each generator j's coordinates of δ per axis; as rows over δ flattened
+        (c_x, ċ_x, c_y, ċ_y): (rows · 2 generators, 4). None for a flat W_t (rows with h = 0)."""
+        P = self.tube_set
+        if not np.all(P.h > 1e-12):
+            return None
+        scaled = P.H / P.h[:, None]  # (rows, axis)
+        inverse = self._tube_inverse  # (generator, state)
+        # row (r, j), column (a, s): scaled[r, a] · inverse[j, s]
+        return np.einsum("ra,js->rjas", scaled, inverse).reshape(-1, 4)
 
     @cached_property
     def _tube_inverse(self) -> np.ndarray:
