@@ -91,7 +91,16 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--runs", type=int, default=15)
+    parser.add_argument(
+        "--loop-only", action="store_true", help="only the LIPM closed loop (no QP tables)"
+    )
     args = parser.parse_args()
+    if not args.loop_only:
+        qp_tables(args)
+    closed_loop(args)
+
+
+def qp_tables(args) -> None:
     print("MPC QP solve time [µs] on recorded closed-loop QPs (LIPM plant)")
     print(
         f"{'group':10}{'scheme':8}{'backend':11}{'n':>4}{'m':>5}{'solve med':>11}{'p99':>8}"
@@ -129,6 +138,9 @@ def main() -> None:
         f" over {len(logged)} periods"
     )
     print()
+
+
+def closed_loop(args) -> None:
     print(f"LIPM closed loop, run() end to end, median of {args.runs} runs")
     print(
         f"{'scenario':24}{'scheme':8}{'sim [s]':>8}{'cpu [ms]':>10}{'RTF cpu':>9}{'RTF wall':>10}"
