@@ -35,7 +35,9 @@ def test_margins_and_first_beyond_are_each_polygons_signed_distance(ordered):
         assert np.count_nonzero(np.diff(which)) > BLOCKS
     centres = np.array([p.vertices().mean(axis=0) for p in polygons])
     points = centres[which] + rng.normal(scale=0.12, size=(n, 2))
-    expected = np.array([polygons[i].signed_distance(p) for i, p in zip(which, points)])
+    expected = np.array(
+        [polygons[i].signed_distance(p) for i, p in zip(which, points, strict=True)]
+    )
     assert (expected < 0).sum() > 1000 and (expected > 0).sum() > 1000
     np.testing.assert_allclose(stack.margins(points, which), expected, atol=1e-12)
     slack = stack.slacks(points, which)
