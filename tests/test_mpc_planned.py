@@ -36,7 +36,7 @@ def test_every_period_is_robust_mpcs_qp_and_solution(scenario_data, name, scheme
     qps = planned_qps(mpc.formulation, setup.tightened, horizons.phases, horizons.desired, K)
     planned = PlannedMpc(mpc, qps)
     assert K > 100
-    walking = 0
+    walking, previous = 0, None
     for k, data in enumerate(inputs):
         x0 = data.reference_state if scheme == "ol" else data.state
         x = x0.ravel()
@@ -51,8 +51,9 @@ def test_every_period_is_robust_mpcs_qp_and_solution(scenario_data, name, scheme
         y = result_k.z @ planned.output_u + x @ planned.output_x0  # (p, c, ċ) of x, then of y
         np.testing.assert_allclose(y[[0, 3]], expected.cop_reference[0], atol=1e-9)
         np.testing.assert_allclose(y[[1, 2, 4, 5]], expected.initial_reference.ravel(), atol=1e-9)
-        walking += k > 0 and C_k is not qps.C[k - 1]
-    assert walking > 10  # the constraint matrix changed from period to period while walking
+        walking += k > 0 and not np.array_equal(lo_k, previous)
+        previous = lo_k
+    assert walking > 10  # the polygons changed from period to period while walking
 
 
 @pytest.mark.parametrize(
@@ -78,3 +79,29 @@ def test_the_closed_form_loop_is_the_tick_by_tick_loop(scenario_data, name, sche
         np.testing.assert_allclose(a.log[key][ticks], b.log[key][ticks], atol=1e-9, err_msg=key)
     for key in ("mpc_cop_plan", "mpc_cp_plan"):
         np.testing.assert_allclose(a.log[key][periods], b.log[key][periods], atol=1e-9, err_msg=key)
+
+
+@pytest.mark.parametrize(
+    ("name", "scheme"), [("walk_forward", "rcl"), ("paper_s2_uncertainty", "cl")]
+)
+def test_common_rows_leave_every_run_as_it_was(scenario_data, name, scheme, monkeypatch):
+    """Writing every polygon of the plan in the plan's common normals (redundant rows pushed
+    out, one C for the whole run) changes no period's solution: the same run as with each
+    shape's own rows (C new whenever the sequence of shapes changes), relaxed periods included."""
+    from humanoid_rmpc.app import controller
+
+    common = run(_setup(scenario_data, name, scheme))
+    mpc = build_mpc(_setup(scenario_data, name, scheme))
+    assert len(mpc.constraints._shapes) == 1
+    monkeypatch.setattr(controller, "COMMON_ROWS", 0)
+    setup = _setup(scenario_data, name, scheme)
+    assert len(build_mpc(setup).constraints._shapes) > 1 or name != "walk_forward"
+    own = run(setup)
+    np.testing.assert_array_equal(common.log["mpc_relaxed"], own.log["mpc_relaxed"])
+    until = np.inf if common.diverged_time is None else common.diverged_time
+    ticks, periods = common.log["time"] < until, common.log["mpc_time"] < until
+    for key in ("com", "cop", "reference", "support_margin"):
+        np.testing.assert_allclose(common.log[key][ticks], own.log[key][ticks], atol=1e-9)
+    np.testing.assert_allclose(
+        common.log["mpc_cop_plan"][periods], own.log["mpc_cop_plan"][periods], atol=1e-9
+    )

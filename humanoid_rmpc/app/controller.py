@@ -18,7 +18,7 @@ from humanoid_rmpc.app.feasibility import empty_margin_error
 from humanoid_rmpc.app.robot_params import resolve_robot
 from humanoid_rmpc.control.force_prediction import ForcePrediction
 from humanoid_rmpc.control.mpc import MpcFormulation, MpcWeights, RobustMpc
-from humanoid_rmpc.control.mpc_constraints import two_sided_rows
+from humanoid_rmpc.control.mpc_constraints import COMMON_ROWS, PAIR_TOL, two_sided_rows
 from humanoid_rmpc.errors import EmptySetError, ScenarioError
 from humanoid_rmpc.plan.footsteps import FootstepPlan
 from humanoid_rmpc.plan.reach import Reach, unreachable_step
@@ -188,6 +188,9 @@ def mpc_formulation(setup: ControllerSetup, min_rows: int = 0) -> MpcFormulation
     at least ``min_rows`` rows per step, for polygons the plan does not have yet)."""
     s = setup.scenario
     rows = max(len(two_sided_rows(p)[0]) for p in setup.tightened)  # (19)'s rows per step
+    common = _common_normals(setup.tightened)
+    if common is not None:
+        rows = max(rows, len(common))
     rows = max(rows, min_rows)
     formulation = MpcFormulation(
         scheme=s.mpc.scheme,
@@ -198,8 +201,24 @@ def mpc_formulation(setup: ControllerSetup, min_rows: int = 0) -> MpcFormulation
         max_rows=rows,
         relax_weight=s.mpc.relax_weight,
     )
+    if common is not None:  # one shape for the whole plan: C never changes during a run
+        formulation.constraints.use_common_rows(common)
     formulation.constraints.register(setup.tightened)
     return formulation
+
+
+def _common_normals(polygons) -> np.ndarray | None:
+    """The distinct two-sided normals of the plan's polygons, sorted as two_sided_rows sorts
+    them, when there are at most COMMON_ROWS of them (a walk of one heading), else None."""
+    found: list[np.ndarray] = []
+    for polygon in polygons:
+        for n in two_sided_rows(polygon)[0]:
+            if not any(np.abs(n - m).max() < PAIR_TOL for m in found):
+                found.append(n)
+    if len(found) > COMMON_ROWS:
+        return None
+    found.sort(key=lambda n: np.arctan2(n[1], n[0]))
+    return np.array(found).reshape(-1, 2)
 
 
 def build_mpc(setup: ControllerSetup) -> RobustMpc:

@@ -16,6 +16,14 @@ once, so a new polygon sequence costs one batched (M × 2)·(2 × n) product per
 instead of the O(m n²) of C R⁻¹; a sequence seen before (standing, or the same steps again) is
 taken from a cache, and the same C object lets a backend skip re-reading it.
 
+Common rows: when a plan's polygons have at most COMMON_ROWS distinct normals between them (a
+walk of one heading: the soles' two, and one more per kind of double-support hull), every
+polygon is written in all of them (``use_common_rows``), its own rows with its bounds and the
+others at its support pushed out by REDUNDANT_GAP, never active. The feasible sets are the same,
+and every sequence of the plan's polygons has the same C: a backend keeps its factorisation and
+working set from period to period instead of re-reading a new C whenever a phase enters the
+horizon.
+
 Relaxation: each terminal row gets a slack s ≥ 0, lo − s ≤ n·ξ^N ≤ hi + s, with the exact
 penalty ρ(Σs + ½|s|²) (at most one side of a pair is violated, so this is the least violation
 of the one-sided rows); whitened, u_s = √ρ s, so the relaxed QP keeps H = I.
@@ -32,6 +40,10 @@ from humanoid_rmpc.theory.sets import Polytope
 
 CACHE_SIZE = 64  # polygon sequences kept (a walking gait cycles through ~20)
 PAIR_TOL = 1e-9  # unit normals this close to opposite make one two-sided row
+# [m] a redundant row of the common rows lies this far outside the polygon's support: it can
+# never be active (no degenerate vertex where three rows meet), and the set is unchanged
+REDUNDANT_GAP = 1e-4
+COMMON_ROWS = 6  # a plan with at most this many distinct two-sided normals shares them
 
 
 class Sequence(NamedTuple):
@@ -110,6 +122,7 @@ class HorizonConstraints:
         self._tail, self._tail_lo, self._tail_hi = tail, tail_lo, tail_hi
         self.m = N * M + M + len(tail)
         self.relax_scale = float(np.sqrt(relax_weight))  # u_s = √ρ s
+        self._common: np.ndarray | None = None  # rows every polygon is written in, if any
         self._slots: dict[int, tuple[Polytope, int]] = {}  # id(polygon) → (polygon, slot)
         self._shapes: dict[bytes, int] = {}  # normals → shape
         self._slot_of: dict[int, int] = {}  # id(polygon) → slot, for the fast path
@@ -117,6 +130,30 @@ class HorizonConstraints:
         self._rows = np.zeros((0, M, 2))  # padded two-sided rows per shape
         self._lo = np.zeros((0, M))
         self._hi = np.zeros((0, M))
+
+    def use_common_rows(self, normals: np.ndarray) -> None:
+        """Write every polygon whose normals are among ``normals`` (k ≤ max_rows, two-sided,
+        as :func:`two_sided_rows` orients them) in all of them: its own rows, and redundant
+        ones at its support pushed out by REDUNDANT_GAP. The feasible sets do not change, but
+        all such polygons share one shape, so a run's C stays the same object from period to
+        period (DAQP then never re-reads it). Call before the first polygon is registered."""
+        if len(normals) > self.max_rows or self._slots:
+            raise ValueError("common rows: too many for max_rows, or polygons already registered")
+        self._common = np.asarray(normals, dtype=float).reshape(-1, 2)
+
+    def _rows_of(self, polygon: Polytope) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        normals, lo, hi = two_sided_rows(polygon)
+        common = self._common
+        if common is None:
+            return normals, lo, hi
+        match = np.abs(normals[:, None, :] - common[None, :, :]).max(axis=2) < PAIR_TOL
+        if not match.any(axis=1).all():  # a normal of its own: its own shape
+            return normals, lo, hi
+        own = match.argmax(axis=1)
+        lows = -np.array([polygon.support(-n) for n in common]) - REDUNDANT_GAP
+        highs = np.array([polygon.support(n) for n in common]) + REDUNDANT_GAP
+        lows[own], highs[own] = lo, hi
+        return common.copy(), lows, highs
 
     def register(self, polygons) -> None:
         """Precompute the rows of polygons the runs will use (else done on first sight)."""
@@ -136,7 +173,7 @@ class HorizonConstraints:
         entry = self._slots.get(id(polygon))
         if entry is not None and entry[0] is polygon:
             return entry[1]
-        normals, lo, hi = two_sided_rows(polygon)
+        normals, lo, hi = self._rows_of(polygon)
         k = len(normals)
         if k > self.max_rows:
             raise ValueError(f"polygon needs {k} rows, more than max_rows = {self.max_rows}")
