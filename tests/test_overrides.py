@@ -59,3 +59,15 @@ def test_an_array_element_must_exist():
     assert apply_overrides(data, [parse_override("disturbance[0].seed=2")]) == {
         "disturbance": [{"seed": 2}]
     }
+
+
+def test_another_mpc_period_is_not_refused_for_adaptation_fields_left_unused():
+    """[plan.adapt]'s inserted-step durations must be multiples of T only when adaptation is on:
+    paper_s3_walk at T = 0.2 s (adaptation off, its defaults of 0.1 s unused) loads and runs;
+    walk_push_stepping (adaptation on) at T = 0.2 s is refused, naming the field."""
+    from humanoid_rmpc import api
+
+    run = api.simulate(api.load("paper_s3_walk", {"timing.mpc_period_s": 0.2}, duration=2.0))
+    assert run.summary["completed"] and run.summary["mpc_solves"] == 10
+    with pytest.raises(ScenarioError, match=r"^plan\.adapt\.step_double_support_s: "):
+        api.load("walk_push_stepping", {"timing.mpc_period_s": 0.2}, plant="lipm")

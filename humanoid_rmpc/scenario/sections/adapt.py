@@ -143,7 +143,8 @@ def read_adapt(t: Table, period: float) -> AdaptParams:
         ("step_single_support_s", out.step_single_support),
         ("step_double_support_s", out.step_double_support),
     ):
-        check_multiple(t.name(key), value, period, "the MPC period T")
+        if out.enabled:  # (the defaults need not fit a T they are not used with)
+            check_multiple(t.name(key), value, period, "the MPC period T")
     if out.reach_width[0] <= 0.0:
         raise ScenarioError(t.name("reach_width_m"), list(out.reach_width), "a lower bound > 0 m")
     if not out.reach_forward[0] <= 0.0 <= out.reach_forward[1]:
