@@ -9,7 +9,8 @@ import pytest
 from humanoid_rmpc.app.controller import build_mpc, build_setup
 from humanoid_rmpc.app.horizon import RunHorizons
 from humanoid_rmpc.app.runner import run
-from humanoid_rmpc.control.mpc_planned import INF, PlannedMpc, planned_qps
+from humanoid_rmpc.control import mpc_planned
+from humanoid_rmpc.control.mpc_planned import INF, PlannedMpc, PlannedRun
 from humanoid_rmpc.scenario.schema import parse_scenario
 
 
@@ -33,8 +34,8 @@ def test_every_period_is_robust_mpcs_qp_and_solution(scenario_data, name, scheme
     K = len(inputs)
     mpc, reference_mpc = build_mpc(setup), build_mpc(setup)
     horizons = RunHorizons(setup, K)
-    qps = planned_qps(mpc.formulation, setup.tightened, horizons.phases, horizons.desired, K)
-    planned = PlannedMpc(mpc, qps)
+    plan = PlannedRun(mpc.formulation, setup.tightened, horizons.phases, horizons.desired, K)
+    planned = PlannedMpc(mpc, plan)
     assert K > 100
     walking, previous = 0, None
     for k, data in enumerate(inputs):
@@ -60,11 +61,13 @@ def test_every_period_is_robust_mpcs_qp_and_solution(scenario_data, name, scheme
     ("name", "scheme"),
     [("paper_s3_walk", "ol"), ("paper_s2_uncertainty", "cl"), ("walk_forward", "rcl")],
 )
-def test_the_closed_form_loop_is_the_tick_by_tick_loop(scenario_data, name, scheme):
+def test_the_closed_form_loop_is_the_tick_by_tick_loop(scenario_data, name, scheme, monkeypatch):
     """The planned MPC with each period's end in closed form (one affine map per period, the
     relaxed periods through RobustMpc.relax) gives the tick-by-tick run: OL (its x^0 is the
     reference), CL on scenario 2 (relaxed from the constant push on, then diverging) and RCL
-    walking."""
+    walking (its QP data in blocks of 32 periods, as a long run gets them)."""
+    if name == "walk_forward":
+        monkeypatch.setattr(mpc_planned, "BLOCK", 32)
     setup = _setup(scenario_data, name, scheme)
     a, b = run(setup), run(setup, closed_form=False)
     assert a.stop_reason == b.stop_reason and a.fell == b.fell

@@ -19,7 +19,7 @@ from humanoid_rmpc.app.controller import ControllerSetup
 from humanoid_rmpc.app.horizon import RunHorizons
 from humanoid_rmpc.app.run_log import complete_log
 from humanoid_rmpc.control.mpc import MpcInfeasible, RobustMpc
-from humanoid_rmpc.control.mpc_planned import PlannedMpc, planned_qps
+from humanoid_rmpc.control.mpc_planned import PlannedMpc, PlannedRun
 from humanoid_rmpc.control.qp import QpInfeasible
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.sim.disturbance import DisturbanceSchedule
@@ -57,8 +57,8 @@ def run_lipm(
     solve_us = np.full(K, np.nan)
     relaxed = np.zeros(K, dtype=bool)
     N = timing.horizon
-    qps = planned_qps(mpc.formulation, setup.tightened, horizons.phases, horizons.desired, K)
-    planned = PlannedMpc(mpc, qps)
+    plan = PlannedRun(mpc.formulation, setup.tightened, horizons.phases, horizons.desired, K)
+    planned = PlannedMpc(mpc, plan)
     open_loop = planned.open_loop
     fused = [_fused(planned, *batch.end_maps(k)) for k in sorted({0, K - 1}) if K]
     fused_of = [fused[0]] * (K - 1) + [fused[-1]] if K else []  # the last may be shorter

@@ -235,13 +235,15 @@ class HorizonConstraints:
             shaped = cache[shapes] = (C, H[0], {}, H)
         return shapes, shaped
 
-    def planned(self, polygons: list[Polytope], steps: np.ndarray, periods: int) -> PlannedRows:
-        """The constraints of every period k < ``periods`` of a run whose step i has the
-        polygon ``polygons[steps[i]]`` (period k: steps k … k + N − 1, the last also terminal),
-        gathered at once (``control.mpc_planned``)."""
+    def planned(
+        self, polygons: list[Polytope], steps: np.ndarray, periods: int, first: int = 0
+    ) -> PlannedRows:
+        """The constraints of periods ``first`` … ``first + periods − 1`` of a run whose step i
+        has the polygon ``polygons[steps[i]]`` (period k: steps k … k + N − 1, the last also
+        terminal), gathered at once (``control.mpc_planned``)."""
         N, M, K = self.horizon, self.max_rows, periods
         slot = np.array([self._slot(p) for p in polygons], dtype=np.intp)
-        window = np.arange(K)[:, None] + np.minimum(np.arange(N + 1), N - 1)[None, :]
+        window = first + np.arange(K)[:, None] + np.minimum(np.arange(N + 1), N - 1)[None, :]
         slots = slot[np.asarray(steps)[window]]  # (K, N + 1)
         tail = len(self._tail_lo)
         lo = np.empty((K, self.m))

@@ -26,7 +26,8 @@ from humanoid_rmpc.control.mpc import MpcFormulation, RobustMpc
 from humanoid_rmpc.control.qp import QpInfeasible
 from humanoid_rmpc.control.qp_backends.daqp_backend import INF
 
-PLANNED_RUNS = 8  # plans whose QP data a formulation keeps
+PLANNED_RUNS = 4  # plans whose QP data a formulation keeps
+BLOCK = 256  # periods of QP data prepared at once ((n + 2m)·5 floats each)
 
 
 class PlannedQps(NamedTuple):
@@ -39,23 +40,30 @@ class PlannedQps(NamedTuple):
 
 
 def planned_qps(
-    formulation: MpcFormulation, polygons: list, steps: np.ndarray, desired: np.ndarray, K: int
+    formulation: MpcFormulation,
+    polygons: list,
+    steps: np.ndarray,
+    desired: np.ndarray,
+    K: int,
+    first: int = 0,
 ) -> PlannedQps:
-    """The QP data of periods 0 … K−1 when step i of the run's grid (t = iT) has the polygon
-    ``polygons[steps[i]]`` and the desired CoP ``desired[i]``, kept on the formulation (built
-    once per setup, like its polygons' rows) for the runs of the same plan."""
+    """The QP data of periods ``first`` … ``first + K − 1`` when step i of the run's grid
+    (t = iT) has the polygon ``polygons[steps[i]]`` and the desired CoP ``desired[i]``. A whole
+    run of at most BLOCK periods is kept on the formulation (built once per setup, like its
+    polygons' rows) for the runs of the same plan."""
+    whole = first == 0 and K <= BLOCK
     key = (id(polygons), np.asarray(steps).tobytes(), np.asarray(desired).tobytes(), K)
     cache = formulation.planned
-    entry = cache.get(key)
+    entry = cache.get(key) if whole else None
     if entry is not None and entry[0] is polygons:
         return entry[1]
     N, cost = formulation.horizon, formulation.cost
-    window = np.arange(K)[:, None] + np.arange(N)[None, :]
+    window = first + np.arange(K)[:, None] + np.arange(N)[None, :]
     gradient = desired[window].reshape(K, 2 * N) @ cost.w_cop.T  # p_d of steps 0 … N−1
     if cost.w_com is not None:  # c_d of states 1 … N
         gradient += desired[window + 1].reshape(K, 2 * N) @ cost.w_com.T
     # (the desired CoM velocity is zero: its gradient term vanishes)
-    rows = formulation.constraints.planned(polygons, steps, K)
+    rows = formulation.constraints.planned(polygons, steps, K, first)
     n = formulation.n
     maps = np.empty((K, n + 2 * formulation.m, 4))
     maps[:, :n] = cost.w_x0
@@ -64,20 +72,43 @@ def planned_qps(
         [gradient, np.clip(rows.lo, -INF, INF), np.clip(rows.hi, -INF, INF)], axis=1
     )
     qps = PlannedQps(maps=maps, base=base, C=rows.C)
-    if len(cache) >= PLANNED_RUNS:
-        cache.clear()
-    cache[key] = (polygons, qps)  # the entry keeps the polygons, so their id, alive
+    if whole:
+        if len(cache) >= PLANNED_RUNS:
+            cache.clear()
+        cache[key] = (polygons, qps)  # the entry keeps the polygons, so their id, alive
     return qps
+
+
+class PlannedRun:
+    """What :func:`planned_qps` needs for a run of K periods, handing out its QP data a block
+    of at most BLOCK periods at a time (memory bounded whatever the run's length)."""
+
+    def __init__(self, formulation, polygons, steps, desired, K: int) -> None:
+        self.formulation, self.polygons, self.steps, self.desired = (
+            formulation,
+            polygons,
+            steps,
+            desired,
+        )
+        self.periods = K
+
+    def block(self, k: int) -> tuple[int, PlannedQps]:
+        """(first period, QP data) of the block holding period k."""
+        first = (k // BLOCK) * BLOCK
+        count = min(BLOCK, self.periods - first)
+        f = self.formulation
+        return first, planned_qps(f, self.polygons, self.steps, self.desired, count, first)
 
 
 class PlannedMpc:
     """``mpc`` over the K periods of a planned run (:func:`planned_qps`), on its DAQP backend."""
 
-    def __init__(self, mpc: RobustMpc, qps: PlannedQps) -> None:
-        N, K, n, m = mpc.horizon, len(qps.base), mpc.n, mpc.m
+    def __init__(self, mpc: RobustMpc, run: PlannedRun) -> None:
+        N, K, n, m = mpc.horizon, run.periods, mpc.n, mpc.m
         self.mpc, self.horizon, self.periods, self.n, self.m = mpc, N, K, n, m
         self.open_loop = mpc.scheme == "ol"  # x^0 of the QP: the reference (OL) or the state
-        self._maps, self._base, self._C = qps.maps, qps.base, qps.C
+        self._run = run
+        self._first, self._count = 0, 0  # the periods whose QP data is loaded
         self._identity = mpc._identity
         backend = mpc._backend  # DAQP (bounds clipped once, in planned_qps), else any backend
         self._solve = getattr(backend, "solve_within", backend.solve)
@@ -93,21 +124,33 @@ class PlannedMpc:
         self._x0 = np.zeros((K, 4))
         self._relaxed: dict[int, object] = {}  # k → MpcSolution of a relaxed period
 
+    def _load(self, k: int) -> None:
+        first, qps = self._run.block(k)
+        self._maps, self._base, self._C = qps.maps, qps.base, qps.C
+        self._first, self._count = first, len(qps.base)
+
     def problem(self, k: int, x0: np.ndarray) -> tuple[np.ndarray, ...]:
         """(g, C, l, u) of period k's QP (H = I) from its x^0 (4,) flattened."""
         n, m = self.n, self.m
-        v = self._maps[k] @ x0
-        v += self._base[k]
-        return v[:n], self._C[k], v[n : n + m], v[n + m :]
+        if not 0 <= k - self._first < self._count:
+            self._load(k)
+        i = k - self._first
+        v = self._maps[i] @ x0
+        v += self._base[i]
+        return v[:n], self._C[i], v[n : n + m], v[n + m :]
 
     def solve(self, k: int, x0: np.ndarray):
         """The QpResult of period k from its x^0 (4,) flattened (c_x, ċ_x, c_y, ċ_y): the
         measured state, OL the tracker's reference; y = u @ output_u + x^0 @ output_x0. Raises
         QpInfeasible (then :meth:`relax`) or SolverError as the backend does."""
         n, m = self.n, self.m
-        v = self._maps[k] @ x0
-        v += self._base[k]
-        result = self._solve(self._identity, v[:n], self._C[k], v[n : n + m], v[n + m :])
+        i = k - self._first
+        if not 0 <= i < self._count:
+            self._load(k)
+            i = k - self._first
+        v = self._maps[i] @ x0
+        v += self._base[i]
+        result = self._solve(self._identity, v[:n], self._C[i], v[n : n + m], v[n + m :])
         self._u[k] = result.z
         self._x0[k] = x0
         return result
