@@ -4,12 +4,13 @@ predicted force (the LIPM's closed-form loop, ``app.lipm_loop``).
 From one period to the next :class:`~humanoid_rmpc.control.mpc.RobustMpc`'s QP changes through
 x^0 (the gradient's x^0 term and the bounds of step 0) and through the horizon's polygons and
 desired CoPs, which a fixed plan gives for the whole run. So everything but the x^0 terms is
-computed for every period at once before the run: the gradients' p_d and c_d parts (one matrix
-product), the bounds and C of each period's polygon sequence (gathered from the polygons'
-padded rows, C one object per sequence of shapes), and the map from x^0 to the shift of step 0's
-bounds. A period is then three small products, the backend's call and the six numbers the loop
-feeds back (p_ref^0 and x_ref^0 per axis); every period's plans over the horizon (p_ref and
-x_ref) follow after the run from the stored solutions in one product.
+computed for a block of periods at once (the whole run, when it is short): the gradients' p_d
+and c_d parts (one matrix product), the bounds and C of each period's polygon sequence (gathered
+from the polygons' padded rows, C one object per sequence of shapes), and the map from x^0 to
+the shift of step 0's bounds. A period is then one small product for (g, l, u), the backend's
+call, and the loop's own map to the numbers it feeds back (p_ref^0 and x_ref^0 per axis); every
+period's plans over the horizon (p_ref and x_ref) follow after the run from the stored
+solutions in one product.
 
 The QP of every period is the one ``RobustMpc.build`` makes (tests compare them), solved by the
 same backend; a period whose QP is infeasible goes through ``RobustMpc.relax`` as in its
@@ -84,13 +85,8 @@ class PlannedRun:
     of at most BLOCK periods at a time (memory bounded whatever the run's length)."""
 
     def __init__(self, formulation, polygons, steps, desired, K: int) -> None:
-        self.formulation, self.polygons, self.steps, self.desired = (
-            formulation,
-            polygons,
-            steps,
-            desired,
-        )
-        self.periods = K
+        self.formulation, self.polygons = formulation, polygons
+        self.steps, self.desired, self.periods = steps, desired, K
 
     def block(self, k: int) -> tuple[int, PlannedQps]:
         """(first period, QP data) of the block holding period k."""
@@ -143,14 +139,8 @@ class PlannedMpc:
         """The QpResult of period k from its x^0 (4,) flattened (c_x, ċ_x, c_y, ċ_y): the
         measured state, OL the tracker's reference; y = u @ output_u + x^0 @ output_x0. Raises
         QpInfeasible (then :meth:`relax`) or SolverError as the backend does."""
-        n, m = self.n, self.m
-        i = k - self._first
-        if not 0 <= i < self._count:
-            self._load(k)
-            i = k - self._first
-        v = self._maps[i] @ x0
-        v += self._base[i]
-        result = self._solve(self._identity, v[:n], self._C[i], v[n : n + m], v[n + m :])
+        g, C, lo, hi = self.problem(k, x0)
+        result = self._solve(self._identity, g, C, lo, hi)
         self._u[k] = result.z
         self._x0[k] = x0
         return result
