@@ -187,8 +187,9 @@ def mpc_formulation(setup: ControllerSetup, min_rows: int = 0) -> MpcFormulation
     """The scheme's horizon maps, cost factor and every plan polygon's rows, built once (with
     at least ``min_rows`` rows per step, for polygons the plan does not have yet)."""
     s = setup.scenario
-    rows = max(len(two_sided_rows(p)[0]) for p in setup.tightened)  # (19)'s rows per step
-    common = _common_normals(setup.tightened)
+    normals = [two_sided_rows(p)[0] for p in setup.tightened]
+    rows = max(len(n) for n in normals)  # (19)'s rows per step
+    common = _common_normals(normals)
     if common is not None:
         rows = max(rows, len(common))
     rows = max(rows, min_rows)
@@ -207,12 +208,13 @@ def mpc_formulation(setup: ControllerSetup, min_rows: int = 0) -> MpcFormulation
     return formulation
 
 
-def _common_normals(polygons) -> np.ndarray | None:
-    """The distinct two-sided normals of the plan's polygons, sorted as two_sided_rows sorts
-    them, when there are at most COMMON_ROWS of them (a walk of one heading), else None."""
+def _common_normals(normals: list[np.ndarray]) -> np.ndarray | None:
+    """The distinct rows of the plan's polygons' two-sided normals (``two_sided_rows``), sorted
+    as it sorts them, when there are at most COMMON_ROWS of them (a walk of one heading), else
+    None."""
     found: list[np.ndarray] = []
-    for polygon in polygons:
-        for n in two_sided_rows(polygon)[0]:
+    for rows in normals:
+        for n in rows:
             if not any(np.abs(n - m).max() < PAIR_TOL for m in found):
                 found.append(n)
     if len(found) > COMMON_ROWS:
