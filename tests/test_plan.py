@@ -47,6 +47,13 @@ def test_phase_lookup_boundaries(walk):
     assert plan.phase_index(1.0) == 1
     assert plan.phase_index(1e6) == len(plan.phases) - 1
     np.testing.assert_array_equal(plan.phase_indices(np.array([0.0, 1.0, 1.85])), [0, 1, 2])
+    # one time at a time (bisect) and many at once (searchsorted) agree, at and beside every
+    # phase boundary and its 1e-9 s tolerance
+    ends = np.array([p.end for p in plan.phases[:-1]])
+    times = np.concatenate(
+        [np.linspace(-0.1, ends[-1] + 1.0, 997), *(ends + d for d in (-2e-9, -1e-9, 0.0, 2e-9))]
+    )
+    np.testing.assert_array_equal([plan.phase_index(t) for t in times], plan.phase_indices(times))
 
 
 def test_swing_trajectory_derivatives_match_finite_differences(walk):

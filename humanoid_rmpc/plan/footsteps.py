@@ -8,6 +8,7 @@ over every MPC interval. The last phase lasts forever.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import numpy as np
@@ -85,6 +86,7 @@ class FootstepPlan:
             t = end
         self.desired = params.desired
         self._ends = np.array([p.end for p in self.phases])
+        self._end_list = self._ends.tolist()  # for one time at a time (bisect, no numpy call)
         self._centres = np.array([p.centre for p in self.phases])
         self._transfers = self._transfer_ends()
 
@@ -93,7 +95,7 @@ class FootstepPlan:
 
     def phase_index(self, t: float) -> int:
         """Index of the phase active at time t [s] (intervals are [start, end))."""
-        return int(self.phase_indices(np.array([t]))[0])
+        return min(bisect.bisect_right(self._end_list, float(t) + 1e-9), len(self.phases) - 1)
 
     def phase_indices(self, times: np.ndarray) -> np.ndarray:
         """:meth:`phase_index` of many times at once."""

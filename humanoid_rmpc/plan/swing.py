@@ -48,7 +48,7 @@ def stretched(profile, s: float, start: float, end: float) -> tuple[float, float
     """``profile`` (0 → 1 on [0, 1]) run over [start, end] of the phase instead, with its
     derivatives in s."""
     span = end - start
-    u = float(np.clip((s - start) / span, 0.0, 1.0))
+    u = min(max((s - start) / span, 0.0), 1.0)
     if u <= 0.0 or u >= 1.0:
         return (0.0 if u <= 0.0 else 1.0), 0.0, 0.0
     p, dp, ddp = profile(u)
@@ -108,17 +108,19 @@ def swing_target(
     """The swing foot from its lift-off pose ``lift`` (x, y, yaw) to ``land``, ``t`` [s] into a
     step of ``duration`` [s]: horizontal motion and yaw by minimum jerk over ``SWING_MOVE``,
     height by :func:`swing_height`."""
-    s = float(np.clip(t / duration, 0.0, 1.0))
+    s = min(max(t / duration, 0.0), 1.0)
     move_end = min(SWING_MOVE[1], 1.0 - LANDING_CREEP / duration)  # done before the creep
     b, db, ddb = stretched(min_jerk, s, SWING_MOVE[0], move_end)
     z, dz, ddz = swing_height(t, duration, height)
-    delta = np.array([land[0] - lift[0], land[1] - lift[1]])
-    dyaw = land[2] - lift[2]
+    # scalar arithmetic (one tick's target: numpy's per-call cost would dominate)
+    x0, y0, yaw0 = float(lift[0]), float(lift[1]), float(lift[2])
+    dx, dy, dyaw = float(land[0]) - x0, float(land[1]) - y0, float(land[2]) - yaw0
+    squared = duration**2
     return FootTarget(
-        position=np.array([*(np.array(lift[:2]) + b * delta), z]),
-        velocity=np.array([*(db * delta / duration), dz]),
-        acceleration=np.array([*(ddb * delta / duration**2), ddz]),
-        yaw=lift[2] + b * dyaw,
+        position=np.array([x0 + b * dx, y0 + b * dy, z]),
+        velocity=np.array([db * dx / duration, db * dy / duration, dz]),
+        acceleration=np.array([ddb * dx / squared, ddb * dy / squared, ddz]),
+        yaw=yaw0 + b * dyaw,
         yaw_rate=db * dyaw / duration,
         yaw_acceleration=ddb * dyaw / duration**2,
         in_contact=False,
@@ -128,7 +130,7 @@ def swing_target(
 
 def lifted_target(lift: tuple[float, float, float], t: float, height: float) -> FootTarget:
     """A foot with no landing pose: lifted to ``height`` [m] over LIFT_TIME and held there."""
-    s = float(np.clip(t / LIFT_TIME, 0.0, 1.0))
+    s = min(max(t / LIFT_TIME, 0.0), 1.0)
     b, db, ddb = min_jerk(s)
     return FootTarget(
         position=np.array([lift[0], lift[1], height * b]),
