@@ -10,8 +10,9 @@ The scenario's first ``[[disturbance]]`` is the push: its start, end and force a
 (force_n = F (cos θ, sin θ), θ = 0, π/4, …), the run lasts until ``--after`` seconds after the
 push ends. Push starts are drawn uniformly on the τ grid in ``--window`` (the same starts for
 every direction and mode: seed ``--seed``); standing scenarios take ``--phases 1 --window 1 1``.
-Each row keeps both outcomes: "up" (no fall, and on the LIPM no divergence: the issue's
-criterion for walking) and "survived" (exit code 0: completed, no fall, no divergence, the CoP
+Each row keeps both outcomes: "up" (ran to its end with no fall, and on the LIPM no
+divergence: the issue's criterion for walking; a run the MPC stopped early, its QP not solved
+even relaxed, is not up) and "survived" (exit code 0: completed, no fall, no divergence, the CoP
 inside the planned support polygon at every tick, the full body's measured CoP within its contact
 tolerance; a sole touching down before its planned touchdown puts the CoP outside the planned
 single support while it is inside the soles on the ground).
@@ -38,6 +39,11 @@ def push_starts(window: tuple[float, float], count: int, tau: float, seed: int) 
         return [lo]
     ticks = rng.integers(round(lo / tau), round(hi / tau) + 1, size=count)
     return [round(float(k) * tau, 6) for k in ticks]
+
+
+def up(summary: dict) -> bool:
+    """Ran to its end with no fall and no divergence (the CoP may have left the polygon)."""
+    return summary["stop_reason"] == "completed" and not (summary["fell"] or summary["diverged"])
 
 
 def one_run(
@@ -79,7 +85,7 @@ def one_run(
         "direction_deg": round(float(np.degrees(angle)), 3),
         "start_s": start,
         "survived": run.exit_code == 0,
-        "up": not (summary["fell"] or summary["diverged"]),
+        "up": up(summary),
         "stop_reason": summary["stop_reason"],
         "fell": summary["fell"],
         "diverged": summary["diverged"],

@@ -43,7 +43,9 @@ def load(paths: list[Path], metric: str) -> dict:
             cell = out[(r["scenario"], r["plant"])][
                 (r["mode"], r["impulse_ns"], r["direction_deg"])
             ]
-            cell[0] += bool(r[metric])
+            # up: to its end (a row's stop_reason "completed"), no fall, no divergence
+            ran = r.get("stop_reason") == "completed"
+            cell[0] += bool(r[metric]) and (ran or metric == "survived")
             cell[1] += bool(r["survived"])
             cell[2] += 1
     return out

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from condensed_mpc import condensed_qp, condensed_solution
 
+from humanoid_rmpc import api
 from humanoid_rmpc.app.controller import build_mpc, build_setup, horizon_desired, horizon_polygons
 from humanoid_rmpc.control.mpc import MpcInfeasible, MpcInput
 from humanoid_rmpc.control.qp import distance_bound, kkt_residuals, make_backend
@@ -188,3 +189,41 @@ def test_scenarios_offer_exactly_the_backends_that_pass_the_paper_scenarios():
     from humanoid_rmpc.scenario.schema import SOLVERS
 
     assert SOLVERS == MPC_SOLVERS == ("daqp",)
+
+
+def test_daqp_never_reports_infeasible_what_a_cold_solve_solves(monkeypatch):
+    """From the working set of the QP before, DAQP declared a feasible QP infeasible (measured:
+    the footstep QPs of walk_push_stepping at N = 32 on the LIPM, a sustained 80 N lateral push);
+    the backend then solves it again from an empty working set. Every infeasibility it reports
+    over that run must be one a fresh cold solve of the same data reports too."""
+    import daqp
+
+    from humanoid_rmpc.control.qp import QpInfeasible
+    from humanoid_rmpc.control.qp_backends import daqp_backend
+
+    reported, rescued = [], []
+    solve_within = daqp_backend.Backend.solve_within
+
+    def checked(self, H, g, C, lower, upper):
+        before = self.cold_retries
+        try:
+            result = solve_within(self, H, g, C, lower, upper)
+        except QpInfeasible:
+            sense = np.zeros(len(lower), dtype=np.intc)
+            reported.append(daqp.solve(H, g, C, upper, lower, sense)[2])  # its exit flag
+            raise
+        rescued.append(self.cold_retries > before)  # infeasible warm, solved from empty
+        return result
+
+    monkeypatch.setattr(daqp_backend.Backend, "solve_within", checked)
+    overrides = [
+        "timing.horizon=32",
+        "plant.cop_saturation=true",
+        "plan.adapt.enabled=true",
+        "disturbance[0].start_s=2.065",
+        "disturbance[0].end_s=3.065",
+        "disturbance[0].force_n=[0.0, -80.0]",
+    ]
+    api.simulate(api.load("walk_push_stepping", overrides, plant="lipm", duration=4.0))
+    assert reported and set(reported) == {-1}  # each reported infeasible QP is infeasible cold
+    assert any(rescued)  # and the run had QPs the warm workspace alone declared infeasible

@@ -114,6 +114,34 @@ def test_the_next_stance_foot_steps_first_where_moving_and_retiming_fail():
     assert adapted.log["support_margin"].min() >= -1e-9
 
 
+def test_a_candidate_without_a_least_violation_solution_is_passed_over(monkeypatch):
+    """The push of the step-first test, with every footstep QP that needs its least-violation
+    relaxation made to have none (its QP infeasible as well, as measured at N = 32 after large
+    pushes): those candidates are passed over, and with none left the period takes the fixed
+    QP's relaxation (feet kept, as with nothing to move), so the run goes on — here to the fall
+    that stepping would have avoided — instead of stopping with an MPC failure."""
+    from humanoid_rmpc.control import footstep_mpc
+    from humanoid_rmpc.control.qp import QpInfeasible
+
+    refused = []
+
+    class NoSolution:
+        def solve(self, *problem):
+            refused.append(problem[2].shape)
+            raise QpInfeasible("no least-violation solution", "infeasible", problem)
+
+    monkeypatch.setattr(footstep_mpc.FootstepMpc, "_backend_relaxed", lambda self, st: NoSolution())
+    push = ["disturbance[0].start_s=4.55", "disturbance[0].end_s=4.75", *SATURATED]
+    push.append("disturbance[0].force_n=[0.0, 150.0]")
+    result = _run("walk_push_stepping", push, duration=7.8)
+    assert refused  # candidates were refused
+    assert "MPC failed" not in result.stop_reason and result.fell, result.stop_reason
+    modes = result.log["mpc_mode"].astype(int)
+    pushed = result.log["mpc_time"] >= 4.6
+    assert (modes[pushed] == MODES.index("relaxed")).any()
+    assert not result.log["mpc_failed"].any()
+
+
 @pytest.mark.parametrize("angle", [0, 45, 90, 135, 180, 225, 270, 315])
 def test_standing_push_is_recovered_with_two_steps_and_the_robot_stands_again(angle):
     """push_recovery_stepping: 200 N for 0.2 s (40 N·s), four times W's force, from standing:

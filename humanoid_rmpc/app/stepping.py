@@ -168,7 +168,10 @@ class FootstepAdapter:
             hz = self.builder.build(plan, t)
             if skip_fixed and not hz.variables:
                 continue
-            step = self.stepper.solve(FootstepInput(state, reference, hz, self.force_offset))
+            try:
+                step = self.stepper.solve(FootstepInput(state, reference, hz, self.force_offset))
+            except MpcInfeasible:  # not even its least-violation QP: not a candidate
+                continue
             key = (step.relaxed, step.terminal_violation, rank, step.cost)
             if best is None or key < best[0]:
                 best = (key, plan, hz, step, mode)
@@ -251,6 +254,10 @@ class FootstepAdapter:
             for single in self._singles()
         )
         best = self._best(t, state, reference, candidates)
+        if best is None:  # no candidate has even a least-violation solution
+            if fixed_solution is not None:
+                return Decision(fixed_solution, "fixed", {})
+            return self._fixed_relaxed(self._fixed_mpc(), data)
         step = best[3]
         if step.relaxed and fixed_solution is not None:  # stepping would not do better
             return Decision(fixed_solution, "fixed", {})

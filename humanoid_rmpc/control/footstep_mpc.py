@@ -156,7 +156,12 @@ class FootstepMpc:
         except QpInfeasible as exc:
             if self.on_infeasible != "relax":
                 raise MpcInfeasible("footstep MPC infeasible", exc.status, exc.problem) from exc
-            result = self._backend_relaxed(st).solve(*self.relaxed_problem(problem, st))
+            try:
+                result = self._backend_relaxed(st).solve(*self.relaxed_problem(problem, st))
+            except QpInfeasible as hard:  # rows other than (29)'s (the CoP's, the reach) conflict
+                raise MpcInfeasible(
+                    "footstep MPC infeasible with (29) relaxed", hard.status, hard.problem
+                ) from hard
             relaxed = True
         return self.solution(data, st, d, result, relaxed)
 

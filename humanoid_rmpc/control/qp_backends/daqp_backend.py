@@ -3,8 +3,10 @@
 Set up once; then only the data that changed is updated: the gradient and bounds every period,
 C and H when they are new array objects. DAQP factors H once and works on the least-distance
 problem with M = C R⁻¹; with the MPC's whitened H = I that is a scaled copy of C. Each solve
-starts from the previous working set (tests check it against cold solves over whole runs).
-Every return value is checked: setup, update and solve.
+starts from the previous working set (tests check it against cold solves over whole runs); one
+declared infeasible from there is solved again from an empty working set before it is reported
+(:attr:`Backend.cold_retries` counts them). Every return value is checked: setup, update and
+solve.
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ class Backend:
         self._sense = np.zeros(m, dtype=np.intc)
         self._model: daqp.Model | None = None
         self._H = self._C = None
+        self.cold_retries = 0  # solves declared infeasible from the last working set, redone
 
     def solve(self, H, g, C, l, u) -> QpResult:
         return self.solve_within(H, g, C, np.maximum(l, -INF), np.minimum(u, INF))
@@ -53,6 +56,7 @@ class Backend:
         if C is not self._C and C.shape != (self.m, self.n):
             raise ValueError(f"C has shape {C.shape}, expected {(self.m, self.n)}")
         t0 = time.perf_counter()
+        warm = self._model is not None
         if self._model is None:
             model = daqp.Model()
             flag, _ = model.setup(H, g, C, upper, lower, self._sense)
@@ -73,6 +77,16 @@ class Backend:
                 raise SolverError("DAQP update failed", _status(flag), (H, g, C, lower, upper))
         self._H, self._C = H, C
         z, _, flag, info = self._model.solve()
+        if flag == -1 and warm:
+            # from the previous working set DAQP can declare a feasible QP infeasible (measured on
+            # footstep QPs at N = 32, tests/test_mpc.py): solved again from an empty working set
+            self.cold_retries += 1
+            if self._model.update(sense=np.zeros(self.m, dtype=np.intc)) < 0:
+                self._model = None
+                raise SolverError(
+                    "DAQP update failed", "working set reset", (H, g, C, lower, upper)
+                )
+            z, _, flag, info = self._model.solve()
         elapsed = (time.perf_counter() - t0) * 1e6
         if flag == -1:
             raise QpInfeasible("DAQP: the QP is infeasible", "infeasible", (H, g, C, lower, upper))
