@@ -5,9 +5,10 @@ Usage: python benchmarks/bench_loop.py [SCENARIO.toml ...] [--rounds R] [--secon
 
 Prints, per scenario, the median over R rounds (default 3) of the real-time factor of the whole
 loop (simulated time / wall time of the run, setup excluded; "CPU": / process CPU time of the
-run, which a loaded machine inflates less) and the per-tick costs [µs] (median / p99, of the last
-round) of the MPC solve (per period), the whole-body QP (build + solve +
-torques) and the whole plant tick (QP + 5 MuJoCo steps + measurement). ``--seconds`` shortens
+run, which a loaded machine inflates less) and the per-tick costs [µs] (median / p99, each the
+median over the rounds of the round's own) of the MPC solve (per period), the whole-body QP
+(build + solve + torques) and the whole plant tick (QP + 5 MuJoCo steps + measurement); with
+``--each``, every round's line too. ``--seconds`` shortens
 the runs; ``--solver`` picks the whole-body QP solver. One core (OMP_NUM_THREADS=1). To compare
 with another checkout, run this script from each, alternately, one right after the other.
 """
@@ -33,9 +34,21 @@ SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 DEFAULT = ("humanoid_s2_uncertainty.toml", "walk_in_place.toml", "walk_forward.toml")
 
 
-def stat(summary: dict, key: str) -> str:
-    s = summary.get(key) or {"median": float("nan"), "p99": float("nan")}
-    return f"{s['median']:>7.0f} /{s['p99']:>6.0f}"
+def stat(summaries: list[dict], key: str) -> str:
+    """Median over the rounds of each round's median and p99 of ``key``."""
+    none = {"median": float("nan"), "p99": float("nan")}
+    rounds = [s.get(key) or none for s in summaries]
+    median = np.median([r["median"] for r in rounds])
+    p99 = np.median([r["p99"] for r in rounds])
+    return f"{median:>7.0f} /{p99:>6.0f}"
+
+
+def line(summary: dict, factors, cpu, summaries) -> str:
+    return (
+        f"{summary['scenario']:26}{summary['duration_s']:>8.1f}"
+        f"{np.median(factors):>7.1f}{np.median(cpu):>7.1f}{stat(summaries, 'mpc_solve_us'):>16}"
+        f"{stat(summaries, 'wbc_solve_us'):>16}{stat(summaries, 'plant_tick_us'):>16}"
+    )
 
 
 def solver_plant(setup, solver: str):
@@ -61,6 +74,7 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--seconds", type=float, default=None, help="shorten each run [s]")
     parser.add_argument("--solver", default="proxsuite", choices=("proxsuite", "daqp"))
+    parser.add_argument("--each", action="store_true", help="print every round as well")
     args = parser.parse_args()
     paths = args.scenarios or [SCENARIOS / name for name in DEFAULT]
     print(
@@ -72,8 +86,8 @@ def main() -> None:
         if args.seconds is not None:
             scenario = replace(scenario, duration=args.seconds)
         setup = build_setup(scenario)
-        factors, cpu = [], []
-        for _ in range(args.rounds):
+        factors, cpu, summaries = [], [], []
+        for k in range(args.rounds):
             plant = solver_plant(setup, args.solver) if args.solver != "proxsuite" else None
             plant = plant or make_plant(setup)
             start = time.process_time()
@@ -82,12 +96,10 @@ def main() -> None:
             summary = summarize(result)
             factors.append(summary["realtime_factor"])
             cpu.append(summary["duration_s"] / used)
-        print(
-            f"{summary['scenario']:26}{summary['duration_s']:>8.1f}"
-            f"{np.median(factors):>7.1f}{np.median(cpu):>7.1f}{stat(summary, 'mpc_solve_us'):>16}"
-            f"{stat(summary, 'wbc_solve_us'):>16}{stat(summary, 'plant_tick_us'):>16}",
-            flush=True,
-        )
+            summaries.append(summary)
+            if args.each:
+                print(f"  round {k + 1}: " + line(summary, factors[-1:], cpu[-1:], summaries[-1:]))
+        print(line(summary, factors, cpu, summaries), flush=True)
 
 
 if __name__ == "__main__":
