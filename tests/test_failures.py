@@ -92,14 +92,14 @@ def test_capture_point_margins_over_a_run_are_each_hulls_signed_distance():
     support polygons of its phase and of all later ones."""
     setup = build_setup(api.load("walk_forward", plant="lipm"))
     support, polygons = setup.reachable_support, setup.plan.polygons()
-    for i, hull in enumerate(support.hulls):
+    for i, hull in enumerate(support.polygons):
         for later in polygons[i:]:
             assert hull.signed_distance(later.vertices()).min() >= -1e-12
     rng = np.random.default_rng(0)
-    phases = rng.integers(0, len(support.hulls), 4000)
+    phases = rng.integers(0, len(support.polygons), 4000)
     points = rng.uniform([-0.3, -0.3], [2.2, 0.3], (4000, 2))  # soles: x −0.12 … 1.92 m
     margin = support.margins(points, phases)
-    hulls = [support.hulls[k] for k in phases]
+    hulls = [support.polygons[k] for k in phases]
     expected = np.array([h.signed_distance(p) for h, p in zip(hulls, points, strict=True)])
     assert (expected < 0).sum() > 500 and (expected > 0).sum() > 500  # both sides sampled
     np.testing.assert_allclose(margin, expected, atol=1e-12)

@@ -37,12 +37,11 @@ def reachable_hulls(polygons: list[Polytope]) -> list[Polytope]:
 
 
 class ReachableSupport(PolygonStack):
-    """The reachable hulls of a plan (``hulls[i]`` for phase i), stacked for distances over a
+    """The reachable hulls of a plan (``polygons[i]`` for phase i), stacked for distances over a
     whole run at once (:class:`~humanoid_rmpc.theory.polygon_stack.PolygonStack`)."""
 
     def __init__(self, polygons: list[Polytope]) -> None:
         super().__init__(reachable_hulls(polygons))
-        self.hulls = self.polygons
 
 
 def divergence(
@@ -64,6 +63,6 @@ def divergence(
     if fall is not None:
         t, state = fall
         capture_point = state[:, 0] + state[:, 1] / setup.omega
-        if support.hulls[phases[-1]].signed_distance(capture_point) < -CP_TOLERANCE:
+        if support.polygons[phases[-1]].signed_distance(capture_point) < -CP_TOLERANCE:
             return margin, float(t)
     return margin, None

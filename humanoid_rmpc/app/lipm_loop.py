@@ -27,11 +27,6 @@ from humanoid_rmpc.sim.lipm_batch import LipmBatch
 from humanoid_rmpc.sim.lipm_plant import LipmPlant
 
 
-def _support_rows(setup: ControllerSetup, phases: np.ndarray) -> list[tuple]:
-    """Each period's support polygon (H, h) for the early stop."""
-    return [(p.H, p.h) for p in (setup.plan.phases[int(i)].polygon for i in phases)]
-
-
 def run_lipm(
     setup: ControllerSetup,
     plant: LipmPlant,
@@ -50,7 +45,7 @@ def run_lipm(
     K = batch.periods
     horizons = RunHorizons(setup, K)
     period_phases = horizons.phases[:K]
-    support = _support_rows(setup, period_phases)
+    support = setup.support_stack.polygons  # phase i's support polygon: support[i]
     gone = plant.divergence  # [m] early stop: a supporting half-plane farther than this
     starts = np.empty((K, 4))  # per period: x^0 flattened (c_x, ċ_x, c_y, ċ_y)
     outputs = np.empty((K, 14))  # and p_ref^0, x_ref^0 and the period's end (_fused)
@@ -97,8 +92,8 @@ def run_lipm(
         x = out[10:] + end_pushes[k]
         if progress is not None:
             progress(min((k + 1) * per, n_ticks), n_ticks)
-        H, h = support[k]
-        if (H @ (capture @ x) - h).max() > gone:
+        polygon = support[period_phases[k]]
+        if (polygon.H @ (capture @ x) - polygon.h).max() > gone:
             done = k + 1
             break
     periods = done

@@ -253,18 +253,13 @@ class FootstepAdapter:
             for swing in ("left", "right")
             for single in self._singles()
         )
-        best = self._best(t, state, reference, candidates)
-        if best is None:  # no candidate has even a least-violation solution
-            if fixed_solution is not None:
+        best = self._best(t, state, reference, candidates)  # None: not even a relaxed one
+        if best is None or best[3].relaxed:
+            if fixed_solution is not None:  # stepping would not do better
                 return Decision(fixed_solution, "fixed", {})
-            return self._fixed_relaxed(self._fixed_mpc(), data)
-        step = best[3]
-        if step.relaxed and fixed_solution is not None:  # stepping would not do better
-            return Decision(fixed_solution, "fixed", {})
-        if step.relaxed:  # both infeasible: step only if that violates (29) less
-            kept = self._fixed_relaxed(self._fixed_mpc(), data)
-            if kept.solution.terminal_violation <= step.terminal_violation:
-                return kept
+            kept = self._fixed_relaxed(self._fixed_mpc(), data)  # step only if that
+            if best is None or kept.solution.terminal_violation <= best[3].terminal_violation:
+                return kept  # violates (29) less
         return self._take(t, best)
 
     def _move(self, t: float, footsteps: dict) -> None:
