@@ -143,3 +143,44 @@ def test_a_step_of_the_other_foot_inserted_first_while_walking(scenario_data):
         plan.with_step_first(2.85, "left", 0.4, 0.1)
     with pytest.raises(ValueError, match="double support"):
         plan.with_step_first(2.5, "left", 0.4, 0.1)
+
+
+@pytest.mark.parametrize("t", [2.85, 2.3])  # in the double support [2.8, 3.0), in the one before
+def test_a_double_support_held_longer_moves_the_rest_of_the_walk_later(scenario_data, t):
+    """walk_forward's double support [2.8, 3.0) held 0.3 s longer, decided in it or in the left
+    single support before it: every phase before keeps its timing, the held one ends 0.3 s later,
+    every later phase starts and ends 0.3 s later with the same support and landing, and the
+    feet are where they were planned, standing through the longer double support."""
+    plan = _plan(scenario_data)
+    held = plan.held(t, 0.3)
+    i = plan.phase_index(2.85)
+    assert plan.phases[i].support == "both"
+    for a, b in zip(held.phases[:i], plan.phases[:i], strict=True):
+        assert (a.start, a.end, a.support, a.land) == (b.start, b.end, b.support, b.land)
+    assert held.phases[i].start == plan.phases[i].start
+    assert held.phases[i].end == pytest.approx(plan.phases[i].end + 0.3, abs=1e-12)
+    for a, b in zip(held.phases[i + 1 : -1], plan.phases[i + 1 : -1], strict=True):
+        assert (a.support, a.land) == (b.support, b.land)
+        assert a.start == pytest.approx(b.start + 0.3, abs=1e-12)
+        assert a.end == pytest.approx(b.end + 0.3, abs=1e-12)
+    assert held.ids == plan.ids and held.inserted == plan.inserted
+    assert held.hold_phase(t) == i and held.holds == {i: 0.3}  # counted, and summed
+    assert held.held(t, 0.2).holds[i] == pytest.approx(0.5, abs=1e-12)
+    first = held.with_step_first(2.85, "right", 0.4, 0.1)  # later indices move on by two
+    assert first.holds == {i: 0.3}
+    later_hold = plan.held(3.5, 0.1).with_step_first(2.85, "right", 0.4, 0.1)  # [3.8, 4.0)
+    assert later_hold.holds == {plan.phase_index(3.9) + 2: 0.1}
+    for tick in np.arange(2.8, 3.3, 0.005):  # both soles stay where they landed
+        targets = held.contact_targets(tick)
+        for side in ("left", "right"):
+            foot = targets.foot(side)
+            assert foot.in_contact
+            np.testing.assert_allclose(foot.position[:2], plan.phases[i].feet[side].xy, atol=1e-12)
+    later = plan.phases[i + 1].start + 0.1  # the next swing, 0.3 s later
+    np.testing.assert_allclose(
+        held.contact_targets(later + 0.3).foot("left").position,
+        plan.contact_targets(later).foot("left").position,
+        atol=1e-9,
+    )
+    with pytest.raises(ValueError, match="no double support"):
+        plan.held(plan.phases[-1].start + 0.5, 0.3)  # standing: the last phase lasts forever

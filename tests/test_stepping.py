@@ -90,9 +90,10 @@ def test_the_next_stance_foot_steps_first_where_moving_and_retiming_fail():
     moving nor retiming the coming steps keeps the QP feasible, and without ``step_first`` the
     capture point leaves the support. With it, in the double support after the right foot lands,
     the right foot (the next single support's stance foot) steps once first; the planned left
-    step follows, and the walk goes on with every landing within reach."""
+    step follows, and the walk goes on with every landing within reach. (Double supports are
+    not held here, ``hold_max_s = 0``: holding one is another way out of this push.)"""
     push = ["disturbance[0].start_s=4.55", "disturbance[0].end_s=4.75", *SATURATED]
-    push.append("disturbance[0].force_n=[0.0, 150.0]")
+    push += ["disturbance[0].force_n=[0.0, 150.0]", "plan.adapt.hold_max_s=0"]
     without = _run("walk_push_stepping", [*push, "plan.adapt.step_first=false"], duration=7.8)
     assert without.diverged_time is not None and without.adaptation.inserted_steps == 0
     adapted = _run("walk_push_stepping", push, duration=7.8)
@@ -112,6 +113,35 @@ def test_the_next_stance_foot_steps_first_where_moving_and_retiming_fail():
     assert summary["inserted_steps"] == 1 and summary["steps_decided"] >= 2
     assert _reachable(adapted)
     assert adapted.log["support_margin"].min() >= -1e-9
+
+
+def test_a_double_support_held_longer_brings_the_capture_point_back():
+    """The step-first test's push (150 N to the left, late in the left single support), with no
+    step inserted first: without holding the double support the capture point leaves the
+    support. Holding the double support after the right foot lands (``hold_max_s``) keeps both
+    soles down while the CoP between them brings the capture point back; the left foot then
+    steps out to the left, and the walk goes on, every landing within reach, the applied CoP in
+    the support polygon at every tick."""
+    push = ["disturbance[0].start_s=4.55", "disturbance[0].end_s=4.75", *SATURATED]
+    push += ["disturbance[0].force_n=[0.0, 150.0]", "plan.adapt.step_first=false"]
+    without = _run("walk_push_stepping", [*push, "plan.adapt.hold_max_s=0"], duration=7.8)
+    assert without.diverged_time is not None
+    held = _run("walk_push_stepping", push, duration=7.8)
+    assert held.completed and held.diverged_time is None, held.stop_reason
+    modes = held.log["mpc_mode"].astype(int)
+    assert (modes == MODES.index("held")).any()
+    plan, planned = held.setup.plan, held.adaptation.planned
+    i = planned.phase_index(4.9)  # the double support after the right foot lands
+    assert planned.phases[i].support == "both" and held.adaptation.inserted_steps == 0
+    extra = plan.phases[i].end - planned.phases[i].end
+    hold_max = held.setup.scenario.plan.adapt.hold_max
+    assert 0.1 - 1e-9 <= extra <= hold_max + 1e-9
+    summary = adaptation_summary(held)
+    assert summary["double_supports_held"] == 1
+    assert summary["held_s"] == pytest.approx(extra, abs=1e-9)
+    assert plan.landing(i + 1)[1] > planned.phases[i + 1].land.y + 0.05  # the left foot steps out
+    assert _reachable(held)
+    assert held.log["support_margin"].min() >= -1e-9
 
 
 def test_a_candidate_without_a_least_violation_solution_is_passed_over(monkeypatch):

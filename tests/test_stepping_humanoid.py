@@ -99,3 +99,30 @@ def test_full_body_within_w_the_predicted_force_changes_nothing():
         np.testing.assert_allclose(
             predicted.log[key], plain.log[key], rtol=0, atol=1e-9, err_msg=key
         )
+
+
+def test_full_body_double_support_held_after_a_push_towards_the_next_stance_foot():
+    """walk_push_stepping pushed to the right with 150 N for 0.2 s from t = 2.7 s, as the right
+    foot comes down (its landing frozen) at the end of the left single support (one of the
+    campaign's pushes, docs/campaigns/): the push carries the capture point towards the right
+    foot, the next stance foot, beyond which the left foot cannot land (no crossing). Without
+    holding the double support (``hold_max_s = 0``) the robot falls; held, both soles stay down
+    while the CoP between them brings the capture point back, the walk goes on and the measured
+    CoP stays in the support polygon at every tick."""
+    push = ["disturbance[0].start_s=2.7", "disturbance[0].end_s=2.9"]
+    push.append("disturbance[0].force_n=[0.0, -150.0]")
+    unheld = api.simulate(
+        api.load("walk_push_stepping", [*push, "plan.adapt.hold_max_s=0"], duration=6.0)
+    )
+    assert unheld.summary["fell"]
+    held = api.simulate(api.load("walk_push_stepping", push, duration=6.0))
+    assert held.exit_code == 0, held.summary["stop_reason"]
+    assert held.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
+    adaptation = held.summary["adaptation"]
+    assert adaptation["double_supports_held"] >= 1 and adaptation["inserted_steps"] == 0
+    plan, planned = held.result.setup.plan, held.result.adaptation.planned
+    i = planned.phase_index(2.85)  # the double support after the right foot lands
+    assert planned.phases[i].support == plan.phases[i].support == "both"
+    hold_max = held.scenario.plan.adapt.hold_max
+    assert planned.phases[i].end + 0.1 - 1e-9 <= plan.phases[i].end
+    assert plan.phases[i].end <= planned.phases[i].end + hold_max + 1e-9

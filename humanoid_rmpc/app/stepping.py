@@ -6,7 +6,13 @@
 2. Infeasible while walking (or in any phase but the last): the footstep QP
    (:class:`~humanoid_rmpc.control.footstep_mpc.FootstepMpc`) moves the landing points of the
    horizon that are not frozen; the plan takes them (later landings move with the last one) and
-   a swing in flight is re-planned from its current state.
+   a swing in flight is re-planned from its current state. If that alone leaves it
+   infeasible, the candidates with the step's timing changed compete (rank 1): the swing in
+   flight touching down sooner (``retime``), or the double support under way (in a single
+   support: the next one) lasting longer (``hold_max``, by multiples of T): with both soles down
+   the CoP can be anywhere between them, and where the capture point is still inside that
+   polygon but beyond what the next single support can hold (a push towards the foot that is
+   about to lift off), waiting brings it back before the lift-off.
    Still infeasible in a double support while walking (``step_first``): a step of the next
    single support's stance foot is inserted first, then the planned step follows — for a push
    towards that foot, which the other foot cannot step beyond without crossing, or one that
@@ -143,9 +149,10 @@ class FootstepAdapter:
             return Decision(solution, "fixed", {})
         if standing:
             return self._insert(t, state, reference, solution, data)
-        timings = (
+        timings = [
             (rank, plan, "adapted" if rank == 0 else "retimed") for rank, plan in self._timings(t)
-        )
+        ]
+        timings += [(1, plan, "held") for plan in self._holds(t)]
         best = self._best(t, state, reference, timings, skip_fixed=True)
         if best is None or best[3].relaxed:  # still infeasible: the other foot first?
             firsts = ((2, plan, "inserted") for plan in self._steps_first(t))
@@ -199,6 +206,17 @@ class FootstepAdapter:
         while end < phase.end - 1e-9:
             yield 1, self.plan.retimed(t, i, float(end))
             end += self.period
+
+    def _holds(self, t: float):
+        """The plans with the double support of t (or the next one) held longer, by multiples of
+        T, each double support by at most ``hold_max`` in all: both soles stay down while the
+        CoP between them brings the capture point back before the next lift-off."""
+        i = self.plan.hold_phase(t)
+        if i is None:
+            return
+        left = self.adapt.hold_max - self.plan.holds.get(i, 0.0)
+        for k in range(1, int(np.floor(left / self.period + 1e-9)) + 1):
+            yield self.plan.held(t, k * self.period)
 
     def _singles(self) -> list[float]:
         """Single supports of an inserted step [s]: the planned one, then (retiming allowed)

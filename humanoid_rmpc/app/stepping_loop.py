@@ -20,7 +20,7 @@ from humanoid_rmpc.control.mpc import MpcInfeasible
 from humanoid_rmpc.errors import SolverError
 from humanoid_rmpc.plan.footsteps import FootstepPlan
 
-MODES = ("fixed", "adapted", "retimed", "inserted", "relaxed")
+MODES = ("fixed", "adapted", "retimed", "inserted", "relaxed", "held")
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,8 @@ not lose is kept beside it:
 - each single-support phase's planned stride: the offset of its landing point from the stance
   sole it steps from, in the scenario's plan (or, for an inserted step, in the stance the robot
   stood in), which the footstep QP's cost keeps;
-- the number of steps inserted.
+- the number of steps inserted;
+- how much longer than planned each double support has been held.
 
 Moving the landing of phase i moves every later landing by the same offset (the strides after
 it are kept), so the rest of the walk follows the adapted step. Phase indices never change: an
@@ -39,6 +40,7 @@ class AdaptivePlan(FootstepPlan):
         strides: dict[int, np.ndarray] | None = None,
         inserted: int = 0,
         ids: tuple[int, ...] | None = None,
+        holds: dict[int, float] | None = None,
     ) -> None:
         super().__init__(params, foot_length, foot_width, period)
         self.params = params
@@ -56,6 +58,7 @@ class AdaptivePlan(FootstepPlan):
             }
         self.strides = strides  # phase index → planned landing − stance [m] (world frame)
         self.inserted = inserted  # steps inserted so far
+        self.holds = dict(holds or {})  # phase index → [s] its double support was lengthened
 
     def origin(self, i: int, planned: int) -> int | None:
         """The index in the scenario's plan (of ``planned`` phases) of phase i, or None for an
@@ -68,7 +71,7 @@ class AdaptivePlan(FootstepPlan):
 
     def _rebuilt(self, phases: list[Phase], **changes) -> AdaptivePlan:
         kept = {"swings": self.swings, "strides": self.strides, "inserted": self.inserted}
-        kept["ids"] = self.ids
+        kept["ids"], kept["holds"] = self.ids, self.holds
         kept.update(changes)
         return AdaptivePlan(
             replace(self.params, phases=tuple(phases)),
@@ -121,6 +124,30 @@ class AdaptivePlan(FootstepPlan):
         path = swings.get(i) or self._path(i)
         swings[i] = path.retimed(t - phase.start, end - phase.start, self.landing(i))
         return self._rebuilt(phases, swings=swings)
+
+    def hold_phase(self, t: float) -> int | None:
+        """The double support that :meth:`held` lengthens at time t [s]: the one under way, or in
+        a single support the one that follows it; None where that is the last phase (standing:
+        it lasts forever) or there is none."""
+        i = self.phase_index(t)
+        if self.phases[i].support != "both":
+            i += 1
+        if i >= len(self.phases) - 1 or self.phases[i].support != "both":
+            return None
+        return i
+
+    def held(self, t: float, extra: float) -> AdaptivePlan:
+        """The plan with the double support of :meth:`hold_phase` lasting ``extra`` [s] longer:
+        the next lift-off comes later and every later phase moves with it (counted in
+        :attr:`holds`)."""
+        i = self.hold_phase(t)
+        if i is None:
+            raise ValueError(f"no double support to hold at t = {t:.3f} s")
+        phases = list(self.params.phases)
+        phases[i] = replace(phases[i], duration=self._durations[i] + extra)
+        holds = dict(self.holds)
+        holds[i] = holds.get(i, 0.0) + extra
+        return self._rebuilt(phases, holds=holds)
 
     def _path(self, i: int) -> SwingPath:
         phase = self.phases[i]
@@ -199,6 +226,7 @@ class AdaptivePlan(FootstepPlan):
             phases,
             strides=strides,
             swings=shifted(self.swings),
+            holds=shifted(self.holds),
             inserted=self.inserted + 1,
             ids=ids,
         )

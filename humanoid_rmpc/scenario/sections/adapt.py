@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from humanoid_rmpc.errors import ScenarioError
-from humanoid_rmpc.scenario.fields import Table, check_multiple
+from humanoid_rmpc.scenario.fields import Table, check_multiple, check_on_grid
 from humanoid_rmpc.scenario.spec import Section, boolean, interval, number
 
 STEP_WHY = "a humanoid's step phases last tenths of a second; 2 s is no longer a recovery step"
@@ -85,6 +85,20 @@ class AdaptParams:
         "inserted first (single support from step_single_support_s down to retime_lead_s, then "
         "step_double_support_s), and the planned step follows",
     )
+    hold_max: float = number(
+        "hold_max_s",
+        0.6,
+        unit="s",
+        low=0.0,
+        high=2.0,
+        meaning="walking, when moving the coming landing points leaves the QP infeasible: the "
+        "double support under way (or the next one) may last up to this much longer in all, on "
+        "the grid of T, so that the CoP between both soles brings the capture point back before "
+        "the next lift-off; 0: never. The capture point moves away from the CoP at ω|ξ − p| "
+        "(0.1 m/s at 3 cm, faster as it goes): 0.6 s carries it across a sole's width (0.14 m) "
+        "from 3 cm away",
+        why=STEP_WHY,
+    )
     retime_lead: float = number(
         "retime_lead_s",
         0.3,
@@ -127,8 +141,9 @@ SECTION = Section(
     "exactly. When it is infeasible the footstep QP moves the landing points of the horizon that "
     "are not frozen, each within reach of the sole it steps from (later planned landings move "
     "with the last one: strides kept); if that alone leaves it infeasible, the swing in flight "
-    "may also touch down sooner (retime), and in a double support the next stance foot may step "
-    "first (step_first). Standing (the plan's last phase, double support), when the QP is "
+    "may also touch down sooner (retime), the double support under way or the next one may "
+    "last longer (hold_max_s), and in a double support the next stance foot may step first "
+    "(step_first). Standing (the plan's last phase, double support), when the QP is "
     "infeasible or the capture point has left the support polygon, a recovery step and a closing "
     "step are inserted (either foot, single supports from step_single_support_s down to "
     "retime_lead_s) and the robot stands again. The desired CoP follows the feet: no "
@@ -145,6 +160,8 @@ def read_adapt(t: Table, period: float) -> AdaptParams:
     ):
         if out.enabled:  # (the defaults need not fit a T they are not used with)
             check_multiple(t.name(key), value, period, "the MPC period T")
+    if out.enabled:
+        check_on_grid(t.name("hold_max_s"), out.hold_max, period, "the MPC period T")
     if out.reach_width[0] <= 0.0:
         raise ScenarioError(t.name("reach_width_m"), list(out.reach_width), "a lower bound > 0 m")
     if not out.reach_forward[0] <= 0.0 <= out.reach_forward[1]:
