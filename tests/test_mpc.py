@@ -227,3 +227,65 @@ def test_daqp_never_reports_infeasible_what_a_cold_solve_solves(monkeypatch):
     api.simulate(api.load("walk_push_stepping", overrides, plant="lipm", duration=4.0))
     assert reported and set(reported) == {-1}  # each reported infeasible QP is infeasible cold
     assert any(rescued)  # and the run had QPs the warm workspace alone declared infeasible
+
+
+@pytest.mark.parametrize("feasible", [True, False])
+def test_daqp_cycling_is_reported_infeasible_only_where_an_lp_finds_no_point(monkeypatch, feasible):
+    """DAQP can cycle on an infeasible QP instead of declaring it (measured: a fixed-footstep QP
+    1 mm from feasible after a 200 N push, from any working set). A solve that still cycles
+    after the cold retry is reported infeasible when the feasibility LP of its constraints has
+    no solution, and as a solver failure when it has one."""
+    import daqp
+
+    from humanoid_rmpc.control.qp import QpInfeasible
+    from humanoid_rmpc.control.qp_backends import daqp_backend
+    from humanoid_rmpc.errors import SolverError
+
+    workspace = daqp.Model
+
+    class Cycling:  # a DAQP workspace whose every solve ends cycling
+        def __init__(self):
+            self.model = workspace()
+
+        def setup(self, *args):
+            return self.model.setup(*args)
+
+        def update(self, **kwargs):
+            return self.model.update(**kwargs)
+
+        def solve(self):
+            x, fval, _, info = self.model.solve()
+            return x, fval, -2, info
+
+    monkeypatch.setattr(daqp, "Model", Cycling)
+    backend = daqp_backend.Backend(2, 2)
+    H, g = np.eye(2), np.zeros(2)
+    C = np.array([[1.0, 0.0], [1.0, 1.0]])
+    inf = daqp_backend.INF
+    if feasible:  # x₀ ≥ 1, x₀ + x₁ ≤ 0: x = (1, −1)
+        lower, upper = np.array([1.0, -inf]), np.array([inf, 0.0])
+    else:  # x₀ ≥ 1, x₀ ≤ 0
+        C[1] = [1.0, 0.0]
+        lower, upper = np.array([1.0, -inf]), np.array([inf, 0.0])
+    for _ in range(2):  # the first solve sets up, the second is warm (cold retry, then the LP)
+        with pytest.raises(SolverError if feasible else QpInfeasible):
+            backend.solve_within(H, g, C, lower, upper)
+    assert backend.cold_retries == 1
+
+
+def test_a_held_double_support_after_a_200_n_push_runs_to_its_end():
+    """walk_push_stepping on the LIPM (CoP saturating on 𝒫), 200 N for 0.2 s at 225° from
+    t = 4.045 s, a run of the push campaign: a period's fixed-footstep QP on the held plan is
+    1 mm from feasible and DAQP cycles on it from any working set. Reported infeasible, the
+    period goes on to the footstep QPs and the relaxation instead of stopping the run."""
+    force = [round(float(200.0 * np.cos(np.radians(225.0))), 6)] * 2
+    overrides = [
+        "plant.cop_saturation=true",
+        "plan.adapt.enabled=true",
+        "disturbance[0].start_s=4.045",
+        "disturbance[0].end_s=4.245",
+        f"disturbance[0].force_n={force}",
+    ]
+    run = api.simulate(api.load("walk_push_stepping", overrides, plant="lipm", duration=7.3))
+    assert "MPC failed" not in run.summary["stop_reason"], run.summary["stop_reason"]
+    assert run.summary["stop_reason"] == "completed" or run.summary["fell"]

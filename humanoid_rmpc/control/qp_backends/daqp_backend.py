@@ -5,8 +5,9 @@ C and H when they are new array objects. DAQP factors H once and works on the le
 problem with M = C R⁻¹; with the MPC's whitened H = I that is a scaled copy of C. Each solve
 starts from the previous working set (tests check it against cold solves over whole runs); one
 declared infeasible from there is solved again from an empty working set before it is reported
-(:attr:`Backend.cold_retries` counts them). Every return value is checked: setup, update and
-solve.
+(as is one that cycles; :attr:`Backend.cold_retries` counts them). One that still cycles is
+reported infeasible where the feasibility LP of its constraints has no solution, and as a solver
+failure otherwise. Every return value is checked: setup, update and solve.
 """
 
 from __future__ import annotations
@@ -38,6 +39,25 @@ def _status(flag: int) -> str:
     return f"exitflag {flag} ({EXIT.get(flag, 'unknown')})"
 
 
+def _feasible(C: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> bool:
+    """Whether lower ≤ C x ≤ upper has a solution (HiGHS on the feasibility LP; bounds at ±INF
+    are absent). Used only where DAQP cycles: measured on a fixed-footstep QP 1 mm from feasible
+    (its least violation) after a 200 N push, where DAQP cycled from any working set."""
+    from scipy.optimize import linprog
+
+    rows = np.vstack([C, -C])
+    bounds = np.concatenate([upper, -lower])
+    keep = bounds < INF
+    result = linprog(
+        np.zeros(C.shape[1]),
+        A_ub=rows[keep],
+        b_ub=bounds[keep],
+        bounds=[(None, None)] * C.shape[1],
+        method="highs",
+    )
+    return result.status != 2  # 2: infeasible
+
+
 class Backend:
     name = "daqp"
 
@@ -46,7 +66,7 @@ class Backend:
         self._sense = np.zeros(m, dtype=np.intc)
         self._model: daqp.Model | None = None
         self._H = self._C = None
-        self.cold_retries = 0  # solves declared infeasible from the last working set, redone
+        self.cold_retries = 0  # solves infeasible or cycling from the last working set, redone
 
     def solve(self, H, g, C, l, u) -> QpResult:
         return self.solve_within(H, g, C, np.maximum(l, -INF), np.minimum(u, INF))
@@ -77,9 +97,11 @@ class Backend:
                 raise SolverError("DAQP update failed", _status(flag), (H, g, C, lower, upper))
         self._H, self._C = H, C
         z, _, flag, info = self._model.solve()
-        if flag == -1 and warm:
+        if flag in (-1, -2) and warm:
             # from the previous working set DAQP can declare a feasible QP infeasible (measured on
-            # footstep QPs at N = 32, tests/test_mpc.py): solved again from an empty working set
+            # footstep QPs at N = 32, tests/test_mpc.py) or cycle (a fixed-footstep QP of a plan
+            # whose double support was held, after a 200 N push): solved again from an empty
+            # working set
             self.cold_retries += 1
             if self._model.update(sense=np.zeros(self.m, dtype=np.intc)) < 0:
                 self._model = None
@@ -88,6 +110,8 @@ class Backend:
                 )
             z, _, flag, info = self._model.solve()
         elapsed = (time.perf_counter() - t0) * 1e6
+        if flag == -2 and not _feasible(C, lower, upper):
+            flag = -1  # it cycled on an infeasible QP (an LP says so) instead of declaring it
         if flag == -1:
             raise QpInfeasible("DAQP: the QP is infeasible", "infeasible", (H, g, C, lower, upper))
         if flag < 1:
