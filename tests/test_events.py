@@ -45,3 +45,48 @@ def test_measured_touchdowns_are_the_planned_landings():
     assert [side for _, side in measured] == [side for _, side in planned]
     for (when, _), (landing, _) in zip(measured, planned, strict=True):
         assert landing - 0.03 <= when <= landing + 0.005, (when, landing)
+
+
+def test_footstep_adaptation_decisions_are_events_with_the_landings_chosen():
+    """walk_push_stepping on the LIPM, the held-double-support test's push (150 N to the left late
+    in the left single support, no step inserted first): every period footstep adaptation decided
+    is one event at its MPC time naming the decision, the periods that held the double support
+    among them, each with the landings the footstep QP chose then, as the run's adaptation
+    recorded them; a run without adaptation has none."""
+    from humanoid_rmpc import api
+    from humanoid_rmpc.app.stepping_loop import MODES
+
+    push = [
+        "disturbance[0].start_s=4.55",
+        "disturbance[0].end_s=4.75",
+        "disturbance[0].force_n=[0.0, 150.0]",
+        "plant.cop_saturation=true",
+        "plan.adapt.step_first=false",
+    ]
+    result = run(build_setup(api.load("walk_push_stepping", push, plant="lipm", duration=7.8)))
+    events = [e for e in run_events(result) if e.kind == "adaptation"]
+    modes = result.log["mpc_mode"].astype(int)
+    decided = result.log["mpc_time"][modes != 0]
+    assert len(events) == len(decided) > 0
+    np.testing.assert_allclose([e.time for e in events], decided, atol=1e-12)
+    held = result.log["mpc_time"][modes == MODES.index("held")]
+    assert len(held) and all(
+        "held" in e.text for e in events if np.isclose(held, e.time, atol=1e-12).any()
+    )
+    plan = result.setup.plan
+    for when, _, steps in result.adaptation.events:
+        (event,) = [e for e in events if abs(e.time - when) < 1e-12]
+        for i, xy in steps.items():
+            foot = "right" if plan.phases[i].support == "left" else "left"
+            assert f"{foot} ({xy[0]:+.3f}, {xy[1]:+.3f}) m" in event.text
+    fixed = run(
+        build_setup(
+            api.load(
+                "walk_push_stepping",
+                [*push, "plan.adapt.enabled=false"],
+                plant="lipm",
+                duration=6.0,
+            )
+        )
+    )
+    assert not [e for e in run_events(fixed) if e.kind == "adaptation"]

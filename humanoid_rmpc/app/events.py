@@ -1,5 +1,6 @@
 """What happened during a run, as timed events read from its log: pushes starting and ending,
-MPC periods whose terminal constraint (29) had to be relaxed, touchdowns, the fall.
+MPC periods whose terminal constraint (29) had to be relaxed, footstep adaptation's decisions,
+touchdowns, the fall.
 
 A push is any non-zero horizontal force in the log's ``push`` (scheduled pulses and random
 draws, and pushes made with the live viewer's mouse alike); a push interval runs from the
@@ -21,7 +22,8 @@ AIRBORNE_TIME = 0.05  # [s] a sole must have been unloaded this long before a to
 @dataclass(frozen=True)
 class Event:
     time: float  # [s]
-    kind: str  # "push_start" | "push_end" | "mpc_relaxed" | "mpc_failed" | "touchdown" | "fall"
+    kind: str  # "push_start" | "push_end" | "mpc_relaxed" | "mpc_failed" | "adaptation" |
+    # "touchdown" | "fall"
     text: str
     level: str  # "info" | "warn" | "error" (Rerun's text-log levels)
 
@@ -63,6 +65,47 @@ def touchdowns(time: np.ndarray, sole_force: np.ndarray) -> list[tuple[float, in
     return sorted(out)
 
 
+ADAPTATION_TEXT = {
+    "adapted": "landings moved",
+    "retimed": "the swing in flight lands sooner",
+    "held": "a double support held longer",
+    "inserted": "a step inserted",
+    "relaxed": "feet kept, the fixed footsteps' QP relaxed (nothing to move, or moving them "
+    "would violate (29) more)",
+}
+
+
+def adaptation_events(result) -> list[Event]:
+    """One event per MPC period that footstep adaptation decided (every mode but "fixed"), with
+    the landings the footstep QP chose then (final plan's phases: foot, x, y [m])."""
+    adaptation = result.adaptation
+    if adaptation is None:
+        return []
+    from humanoid_rmpc.app.stepping_loop import MODES
+
+    log, plan = result.log, result.setup.plan
+    landings = {round(t, 9): steps for t, _, steps in adaptation.events}
+    out = []
+    for when, mode in zip(log["mpc_time"], log["mpc_mode"].astype(int), strict=True):
+        name = MODES[mode]
+        if name == "fixed":
+            continue
+        text = f"footstep adaptation, {name}: {ADAPTATION_TEXT[name]}"
+        steps = landings.get(round(float(when), 9), {})
+        if steps:
+            where = ", ".join(
+                f"{_landing_foot(plan.phases[i].support)} ({xy[0]:+.3f}, {xy[1]:+.3f}) m"
+                for i, xy in sorted(steps.items())
+            )
+            text += f"; landings: {where}"
+        out.append(Event(float(when), "adaptation", text, "info"))
+    return out
+
+
+def _landing_foot(support: str) -> str:
+    return "right" if support == "left" else "left"
+
+
 def run_events(result) -> list[Event]:
     """Every event of ``result`` (a RunResult), in time order."""
     log, setup = result.log, result.setup
@@ -83,6 +126,7 @@ def run_events(result) -> list[Event]:
     if failed is not None:
         for when in log["mpc_time"][failed.astype(bool)]:
             events.append(Event(float(when), "mpc_failed", result.stop_reason, "error"))
+    events += adaptation_events(result)
     sides = ("left", "right")
     if "sole_normal_force" in log and len(log["sole_normal_force"]) == len(t):
         for when, side in touchdowns(t, log["sole_normal_force"]):
