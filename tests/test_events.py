@@ -90,3 +90,32 @@ def test_footstep_adaptation_decisions_are_events_with_the_landings_chosen():
         )
     )
     assert not [e for e in run_events(fixed) if e.kind == "adaptation"]
+
+
+def test_a_lightly_loaded_sole_on_the_floor_does_not_touch_down_again():
+    """Full body, walk_push_stepping pushed to the right with 150 N at 2.7 s: the double support
+    after the right foot lands is held, its left sole at a few tens of newtons, above and below
+    the 20 N touchdown threshold. The measured touchdowns are the landings of the final plan
+    only (each within 30 ms before its landing time, as walking in place measures them)."""
+    from humanoid_rmpc import api
+
+    push = ["disturbance[0].start_s=2.7", "disturbance[0].end_s=2.9"]
+    push.append("disturbance[0].force_n=[0.0, -150.0]")
+    run = api.simulate(api.load("walk_push_stepping", push, duration=5.0))
+    assert run.exit_code == 0 and run.summary["adaptation"]["double_supports_held"] >= 1
+    plan, t = run.result.setup.plan, run.log["time"]
+    left = run.log["sole_normal_force"][:, 0]
+    held = plan.phases[plan.phase_index(2.85)]
+    during = (t > held.start + 0.1) & (t < held.end)
+    assert left[during].min() < 20.0 < left[during].max()  # crosses the threshold, on the floor
+    planned = [
+        (phase.end, "right" if phase.support == "left" else "left")
+        for phase in plan.phases
+        if phase.land is not None and t[0] < phase.end <= t[-1]
+    ]
+    measured = [
+        (e.time, e.text.split()[1]) for e in run_events(run.result) if e.kind == "touchdown"
+    ]
+    assert [side for _, side in measured] == [side for _, side in planned]
+    for (when, _), (landing, _) in zip(measured, planned, strict=True):
+        assert landing - 0.03 <= when <= landing + 0.005, (when, landing)

@@ -5,8 +5,11 @@ touchdowns, the fall.
 A push is any non-zero horizontal force in the log's ``push`` (scheduled pulses and random
 draws, and pushes made with the live viewer's mouse alike); a push interval runs from the
 first tick it is non-zero to the first tick it is zero again. A touchdown on the full body is
-measured: a sole's normal force rising above ``TOUCHDOWN_FORCE`` after it carried less than
-that for at least ``AIRBORNE_TIME``; on the LIPM (no soles) it is the plan's landing time.
+measured: a sole's normal force rising above ``TOUCHDOWN_FORCE`` after the sole was off the
+floor (below ``AIRBORNE_FORCE``) for at least ``AIRBORNE_TIME`` in a row since it last carried
+more than ``TOUCHDOWN_FORCE``; a sole kept lightly loaded on the floor (a double support's
+trailing sole at its minimum force, a held landing sole) does not touch down again. On the
+LIPM (no soles) it is the plan's landing time.
 """
 
 from __future__ import annotations
@@ -15,8 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from humanoid_rmpc.robot.contact import MIN_NORMAL_FORCE
+
 TOUCHDOWN_FORCE = 20.0  # [N] ~3.5 % of the weight: above a held landing sole's ~2 N
-AIRBORNE_TIME = 0.05  # [s] a sole must have been unloaded this long before a touchdown
+AIRBORNE_FORCE = MIN_NORMAL_FORCE  # [N] below this a sole is off the floor (its CoP undefined)
+AIRBORNE_TIME = 0.05  # [s] a sole must have been off the floor this long before a touchdown
 
 
 @dataclass(frozen=True)
@@ -54,14 +60,15 @@ def touchdowns(time: np.ndarray, sole_force: np.ndarray) -> list[tuple[float, in
     need = max(1, round(AIRBORNE_TIME / tau))
     for side in range(sole_force.shape[1]):
         loaded = sole_force[:, side] > TOUCHDOWN_FORCE
-        unloaded_for = 0
+        off = sole_force[:, side] < AIRBORNE_FORCE
+        run, longest = 0, 0  # ticks off the floor in a row; the longest since last loaded
         for k in range(len(time)):
-            if not loaded[k]:
-                unloaded_for += 1
-                continue
-            if unloaded_for >= need and k > 0:
-                out.append((float(time[k]), side))
-            unloaded_for = 0
+            run = run + 1 if off[k] else 0
+            longest = max(longest, run)
+            if loaded[k]:
+                if longest >= need and k > 0:
+                    out.append((float(time[k]), side))
+                run, longest = 0, 0
     return sorted(out)
 
 
