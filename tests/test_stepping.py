@@ -71,17 +71,23 @@ def test_a_push_fixed_footsteps_cannot_survive_is_survived_by_stepping():
     assert adapted.log["support_margin"].min() >= -1e-9  # the applied CoP in the soles' polygon
 
 
+def _lost_without(push, switch_off, mode, duration):
+    """walk_push_stepping under ``push``: the capture point leaves the support with
+    ``switch_off`` set, and the run completes without it, some period deciding ``mode``."""
+    without = _run("walk_push_stepping", [*push, switch_off], duration=duration)
+    assert without.diverged_time is not None
+    adapted = _run("walk_push_stepping", push, duration=duration)
+    assert adapted.completed and adapted.diverged_time is None, adapted.stop_reason
+    assert (adapted.log["mpc_mode"].astype(int) == MODES.index(mode)).any()
+    return adapted
+
+
 def test_retiming_lands_sooner_where_moving_the_landing_alone_fails():
     """The same push 0.1 s earlier in the step: moving the landing point alone is not enough
     (the capture point outruns the lateral reach before the planned touchdown); landing sooner
     is."""
     push = ["disturbance[0].start_s=2.0", "disturbance[0].end_s=2.2", *SATURATED]
-    late = _run("walk_push_stepping", [*push, "plan.adapt.retime=false"], duration=6.0)
-    assert late.diverged_time is not None
-    adapted = _run("walk_push_stepping", push, duration=6.0)
-    assert adapted.completed and adapted.diverged_time is None, adapted.stop_reason
-    modes = adapted.log["mpc_mode"].astype(int)
-    assert (modes == MODES.index("retimed")).any()
+    adapted = _lost_without(push, "plan.adapt.retime=false", "retimed", duration=6.0)
     assert adapted.setup.plan.phases[3].end < adapted.adaptation.planned.phases[3].end - 0.1
 
 
@@ -124,12 +130,7 @@ def test_a_double_support_held_longer_brings_the_capture_point_back():
     the support polygon at every tick."""
     push = ["disturbance[0].start_s=4.55", "disturbance[0].end_s=4.75", *SATURATED]
     push += ["disturbance[0].force_n=[0.0, 150.0]", "plan.adapt.step_first=false"]
-    without = _run("walk_push_stepping", [*push, "plan.adapt.hold_max_s=0"], duration=7.8)
-    assert without.diverged_time is not None
-    held = _run("walk_push_stepping", push, duration=7.8)
-    assert held.completed and held.diverged_time is None, held.stop_reason
-    modes = held.log["mpc_mode"].astype(int)
-    assert (modes == MODES.index("held")).any()
+    held = _lost_without(push, "plan.adapt.hold_max_s=0", "held", duration=7.8)
     plan, planned = held.setup.plan, held.adaptation.planned
     i = planned.phase_index(4.9)  # the double support after the right foot lands
     assert planned.phases[i].support == "both" and held.adaptation.inserted_steps == 0
