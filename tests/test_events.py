@@ -93,15 +93,13 @@ def test_footstep_adaptation_decisions_are_events_with_the_landings_chosen():
 
 
 def test_a_lightly_loaded_sole_on_the_floor_does_not_touch_down_again():
-    """Full body, walk_push_stepping pushed to the right with 150 N at 2.7 s: the double support
+    """Full body, walk_push_hold (150 N to the right at 2.7 s): the double support
     after the right foot lands is held, its left sole at a few tens of newtons, above and below
     the 20 N touchdown threshold. The measured touchdowns are the landings of the final plan
     only (each within 30 ms before its landing time, as walking in place measures them)."""
     from humanoid_rmpc import api
 
-    push = ["disturbance[0].start_s=2.7", "disturbance[0].end_s=2.9"]
-    push.append("disturbance[0].force_n=[0.0, -150.0]")
-    run = api.simulate(api.load("walk_push_stepping", push, duration=5.0))
+    run = api.simulate(api.load("walk_push_hold", duration=5.0))
     assert run.exit_code == 0 and run.summary["adaptation"]["double_supports_held"] >= 1
     plan, t = run.result.setup.plan, run.log["time"]
     left = run.log["sole_normal_force"][:, 0]

@@ -102,20 +102,18 @@ def test_full_body_within_w_the_predicted_force_changes_nothing():
 
 
 def test_full_body_double_support_held_after_a_push_towards_the_next_stance_foot():
-    """walk_push_stepping pushed to the right with 150 N for 0.2 s from t = 2.7 s, as the right
-    foot comes down (its landing frozen) at the end of the left single support (one of the
-    campaign's pushes, docs/campaigns/): the push carries the capture point towards the right
-    foot, the next stance foot, beyond which the left foot cannot land (no crossing). Without
-    holding the double support (``hold_max_s = 0``) the robot falls; held, both soles stay down
-    while the CoP between them brings the capture point back, the walk goes on and the measured
-    CoP stays in the support polygon at every tick."""
-    push = ["disturbance[0].start_s=2.7", "disturbance[0].end_s=2.9"]
-    push.append("disturbance[0].force_n=[0.0, -150.0]")
-    unheld = api.simulate(
-        api.load("walk_push_stepping", [*push, "plan.adapt.hold_max_s=0"], duration=6.0)
-    )
+    """walk_push_hold: 150 N for 0.2 s to the right from t = 2.7 s, as the right foot comes down
+    (its landing frozen) at the end of the left single support (one of the campaign's pushes,
+    docs/campaigns/): the push carries the capture point towards the right foot, the next stance
+    foot, beyond which the left foot cannot land (no crossing). With fixed footsteps, and with
+    adaptation but no double support held (``hold_max_s = 0``), the robot falls; held, both soles
+    stay down while the CoP between them brings the capture point back, the walk goes on and the
+    measured CoP stays in the support polygon at every tick."""
+    fixed = api.simulate(api.load("walk_push_hold", ["plan.adapt.enabled=false"], duration=6.0))
+    assert fixed.summary["fell"]
+    unheld = api.simulate(api.load("walk_push_hold", ["plan.adapt.hold_max_s=0"], duration=6.0))
     assert unheld.summary["fell"]
-    held = api.simulate(api.load("walk_push_stepping", push, duration=6.0))
+    held = api.simulate(api.load("walk_push_hold", duration=6.0))
     assert held.exit_code == 0, held.summary["stop_reason"]
     assert held.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
     adaptation = held.summary["adaptation"]
