@@ -420,6 +420,10 @@ def test_adaptation_records_planned_and_adapted_footsteps_and_the_retargeted_swi
     np.testing.assert_allclose(
         np.sort(recorded, axis=0), np.sort([e[1] for e in events], axis=0), atol=F32
     )
+    t, texts = rec.temporal("/events", "TextLog:text")  # one line per period decided
+    decided = result.log["mpc_time"][result.log["mpc_mode"].astype(int) != 0]
+    logged = [int(a) for a, text in zip(t, texts, strict=True) if "adaptation" in text[0]]
+    np.testing.assert_array_equal(logged, ns(decided))
     t, targets = rec.temporal("/world/sole_targets/right", "Points3D:positions")
     xyz = np.array([p[0] for p in targets])
     assert len(t) == len(result.log["time"])
