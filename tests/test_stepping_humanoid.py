@@ -39,17 +39,25 @@ def _soles(log) -> dict[str, np.ndarray]:
     return {side: np.array(v) for side, v in out.items()}
 
 
+def _saved(name: str, losing: list[list[str]], duration: float = 6.0):
+    """The first ``duration`` s of ``name``: it falls with each of the ``losing`` override lists,
+    and as shipped walks on with exit code 0, the measured CoP in the support polygon at every
+    tick; returns that run."""
+    for overrides in losing:
+        assert api.simulate(api.load(name, overrides, duration=duration)).summary["fell"]
+    run = api.simulate(api.load(name, duration=duration))
+    assert run.exit_code == 0, run.summary["stop_reason"]
+    assert run.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
+    return run
+
+
 def test_full_body_recovery_step_beyond_w():
     """walk_push_stepping: 150 N for 0.2 s (30 N·s) to the right while the right foot swings.
     With fixed footsteps the robot falls; with adaptation the right foot's touchdown comes
     sooner and farther out, the whole-body QP follows the re-planned swing, the sole lands
     where the adapted plan says, and the walk goes on with the measured CoP in the support
     polygon at every tick."""
-    fixed = api.simulate(api.load("walk_push_stepping", ["plan.adapt.enabled=false"], duration=6.0))
-    assert fixed.summary["fell"]
-    run = api.simulate(api.load("walk_push_stepping", duration=6.0))
-    assert run.exit_code == 0, run.summary["stop_reason"]
-    assert run.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
+    run = _saved("walk_push_stepping", [["plan.adapt.enabled=false"]])
     adaptation = run.summary["adaptation"]
     assert adaptation["steps_decided"] >= 1 and adaptation["max_landing_shift_m"] > 0.05
     plan = run.result.setup.plan
@@ -109,13 +117,7 @@ def test_full_body_double_support_held_after_a_push_towards_the_next_stance_foot
     adaptation but no double support held (``hold_max_s = 0``), the robot falls; held, both soles
     stay down while the CoP between them brings the capture point back, the walk goes on and the
     measured CoP stays in the support polygon at every tick."""
-    fixed = api.simulate(api.load("walk_push_hold", ["plan.adapt.enabled=false"], duration=6.0))
-    assert fixed.summary["fell"]
-    unheld = api.simulate(api.load("walk_push_hold", ["plan.adapt.hold_max_s=0"], duration=6.0))
-    assert unheld.summary["fell"]
-    held = api.simulate(api.load("walk_push_hold", duration=6.0))
-    assert held.exit_code == 0, held.summary["stop_reason"]
-    assert held.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
+    held = _saved("walk_push_hold", [["plan.adapt.enabled=false"], ["plan.adapt.hold_max_s=0"]])
     adaptation = held.summary["adaptation"]
     assert adaptation["double_supports_held"] >= 1 and adaptation["inserted_steps"] == 0
     plan, planned = held.result.setup.plan, held.result.adaptation.planned
