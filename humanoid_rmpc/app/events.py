@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from humanoid_rmpc.plan.footsteps import OTHER
 from humanoid_rmpc.robot.contact import MIN_NORMAL_FORCE
 
 TOUCHDOWN_FORCE = 20.0  # [N] ~3.5 % of the weight: above a held landing sole's ~2 N
@@ -101,16 +102,12 @@ def adaptation_events(result) -> list[Event]:
         steps = landings.get(round(float(when), 9), {})
         if steps:
             where = ", ".join(
-                f"{_landing_foot(plan.phases[i].support)} ({xy[0]:+.3f}, {xy[1]:+.3f}) m"
+                f"{OTHER[plan.phases[i].support]} ({xy[0]:+.3f}, {xy[1]:+.3f}) m"
                 for i, xy in sorted(steps.items())
             )
             text += f"; landings: {where}"
         out.append(Event(float(when), "adaptation", text, "info"))
     return out
-
-
-def _landing_foot(support: str) -> str:
-    return "right" if support == "left" else "left"
 
 
 def run_events(result) -> list[Event]:
@@ -141,9 +138,9 @@ def run_events(result) -> list[Event]:
     elif len(t):
         for phase in setup.plan.phases:
             if phase.land is not None and t[0] < phase.end <= t[-1]:
-                other = "right" if phase.support == "left" else "left"
+                landing = OTHER[phase.support]
                 events.append(
-                    Event(phase.end, "touchdown", f"touchdown: {other} sole (planned)", "info")
+                    Event(phase.end, "touchdown", f"touchdown: {landing} sole (planned)", "info")
                 )
     if result.fell and result.fall_time is not None:
         events.append(Event(result.fall_time, "fall", result.stop_reason, "error"))

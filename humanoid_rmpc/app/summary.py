@@ -113,7 +113,6 @@ def adaptation_summary(result: RunResult) -> dict:
         for a, b in pairs
         if a.land is not None and abs((a.end - a.start) - (b.end - b.start)) > 1e-9
     )
-    holds = plan.holds
     decided = {phase for _, _, footsteps in result.adaptation.events for phase in footsteps}
     return {
         **counts,
@@ -121,8 +120,8 @@ def adaptation_summary(result: RunResult) -> dict:
         "steps_decided": len(decided),  # steps whose landing the footstep QP chose
         "landings_moved": len(moved),  # landings off the plan (later ones keep their strides)
         "steps_retimed": retimed,
-        "double_supports_held": sum(1 for extra in holds.values() if extra > 1e-9),
-        "held_s": float(sum(holds.values())),  # [s] the double supports lasted longer in all
+        "double_supports_held": len(plan.holds),  # each entry held by at least one period T
+        "held_s": float(sum(plan.holds.values())),  # [s] the double supports lasted longer
         "max_landing_shift_m": max(moved, default=0.0),
     }
 
