@@ -91,7 +91,8 @@ def test_appendix_root_is_lambda_equal_inverse_omega():
         return K @ closed_loop_matrix(A, B, K) / p[0]
 
     sol = root(residual, x0=[40.0, 0.2], tol=1e-14)
-    assert sol.success
+    # a root to round-off (MINPACK may report "xtol too small" there: no further progress)
+    assert np.abs(residual(sol.x)).max() < 1e-13
     k, lam = sol.x
     assert lam == pytest.approx(1.0 / OMEGA, rel=1e-9) and lam**2 * OMEGA**2 == pytest.approx(1.0)
     assert k == pytest.approx(deadbeat_k(OMEGA, TAU), rel=1e-9)
