@@ -72,11 +72,11 @@ def main() -> None:
         lost: list[str] = []
         for row in rows:
             v = verdict(row, until, args.min_swing)
-            mode = f"{row['plant']} {row['mode']}"
+            mode = f"{row['plant']} {row['mode']} {row['force_n']:.0f} N × {row['push_s']} s"
             counts[mode][(v.survivable, row["up"])] += 1
             if row["up"] != v.survivable or (args.sweep and not v.survivable):
                 text = (
-                    f"  {mode:18s} {row['force_n']:5.0f} N {row['direction_deg']:5.0f}° "
+                    f"  {mode:32s} {row['force_n']:5.0f} N {row['direction_deg']:5.0f}° "
                     f"t={row['start_s']:.3f}: {'up' if row['up'] else 'down'}, bound: "
                     f"{'survivable' if v.survivable else 'not survivable'}"
                 )
@@ -90,7 +90,7 @@ def main() -> None:
         print(f"{path}:")
         for mode, c in sorted(counts.items()):
             print(
-                f"  {mode:18s} survivable: {c[(True, True)]} up / {c[(True, False)]} down;"
+                f"  {mode:32s} survivable: {c[(True, True)]} up / {c[(True, False)]} down;"
                 f"  not survivable: {c[(False, True)]} up / {c[(False, False)]} down"
             )
         for text in lost:

@@ -215,7 +215,10 @@ def test_momentum_observer_sees_the_drag_as_the_logged_push(dragged):
     # derivatives enter qacc): measured 0.02 N on a 92 N drag
     error = np.abs(estimate - log["push"]).max()  # [N]
     assert error < 1e-3 * np.abs(log["push"]).max()
-    assert np.abs(estimate[~dragging]).max() < 1e-6
+    # and zero without a drag, to the same discrepancy: measured 3e-5 N in the tick after the
+    # 92 N drag ends (the whole-body QP leaving its recovery weights, the joints' accelerations
+    # jump), below 1e-7 N elsewhere
+    assert np.abs(estimate[~dragging]).max() < 1e-6 * np.abs(log["push"]).max()
 
 
 def test_overlay_drawn_at_every_sync(dragged):

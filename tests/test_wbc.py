@@ -386,3 +386,35 @@ def test_each_support_has_its_own_qp_without_the_swing_wrench(robot):
     check_kkt(wbc.qp, np.concatenate([sol.joint_accelerations, sol.wrenches[0] / WRENCH_SCALE]))
     wbc.compute(feet["left"][:2], COM_HEIGHT, OMEGA, both)
     assert wbc.qp is double  # built once per support, then refilled in place
+
+
+def test_recovering_lets_the_angular_momentum_take_what_the_sole_cannot(robot):
+    """At rest in double support, a CoP commanded 6 cm beyond the outer edge of the left sole (a
+    push beyond W): the QP keeps its CoP inside the sole either way. Recovering (beyond W), the
+    horizontal L̇ is priced low and the CoM's acceleration follows the LIPM's c̈ = ω²(c − p): the
+    centroidal moment pivot c − c̈/ω² goes where the sole cannot, carried by L̇ (the hip
+    strategy); otherwise L̇ costs more than the CoM's error and the CoM falls short of the LIPM."""
+    wbc = make_wbc(robot)
+    wbc.update(robot.stand_q, np.zeros(robot.nv))
+    contacts = double_support(wbc)
+    t = wbc.terms
+    edge = sole_positions(wbc)["left"][1] + wbc.half_extents[1]  # [m] outer edge of the left sole
+    cop = np.array([t.com[0], edge + 0.06])
+    pivots, momenta = {}, {}
+    for recovering in (False, True):
+        wbc.recovering = recovering
+        sol = wbc.compute(cop, COM_HEIGHT, OMEGA, contacts)
+        x = np.concatenate([sol.joint_accelerations, sol.wrenches.ravel() / WRENCH_SCALE])
+        check_kkt(wbc.qp, x)
+        for w in sol.wrenches:  # each sole's CoP in the sole (to the solver's tolerance)
+            cop_local = np.array([-w[4], w[3]]) / w[2]
+            assert np.all(np.abs(cop_local) <= np.array(wbc.half_extents) + 1e-6)
+        rates = t.centroidal_map @ sol.joint_accelerations + t.centroidal_drift
+        com_acc = rates[:3] / t.mass
+        pivots[recovering] = t.com[1] - com_acc[1] / OMEGA**2  # [m]
+        momenta[recovering] = abs(rates[3])  # |L̇_x| [N·m]
+    # measured: the pivot makes 45 % of the 6 cm normally, 96 % recovering
+    assert pivots[False] < cop[1] - 0.02 and abs(pivots[True] - cop[1]) < 0.005
+    assert momenta[True] > 3.0 * momenta[False]
+    # the pivot's offset from the CoP at the sole's edge is L̇'s: m g (pivot − edge) ≈ |L̇_x|
+    assert momenta[True] == pytest.approx(t.mass * GRAVITY * (pivots[True] - edge), rel=0.1)

@@ -91,6 +91,7 @@ class _Loop:
         )
         self.failure: str | None = None  # the plant's, when its simulation failed
         self.plan = setup.plan  # contact targets and supports (an adaptive plan changes it)
+        self.beyond_w = False  # this period left the planned footsteps' QP (footstep adaptation)
         self.n_ticks = n_ticks = round(s.duration / s.timing.tau)
         self.periods = -(-n_ticks // s.timing.ticks_per_mpc)  # the last one may be short
         keys = (*RECORDED, "cop_reference", "desired_cop", "phase")
@@ -133,6 +134,7 @@ class _Loop:
                 omega=omega,
                 contacts=contact_targets(t),
                 support=support,
+                beyond_w=self.beyond_w,
             )
             push = force(k)
             other = observer.external_push()  # applied by the simulator itself (see run)

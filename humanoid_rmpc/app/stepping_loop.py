@@ -69,6 +69,7 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
             ids = adapter.plan.ids
             events.append((t, decision.mode, {ids[p]: xy for p, xy in decision.footsteps.items()}))
         loop.plan = adapter.plan
+        loop.beyond_w = decision.mode != "fixed"
         tracker.reset(
             solution.initial_reference, solution.cop_reference[0], solution.applied_offset
         )

@@ -57,6 +57,10 @@ class ForcePrediction:
         v = push_to_uncertainty(np.asarray(force, dtype=float)[:2], self.mass, self.omega)
         return v - nearest_point(self.W, v)
 
+    def beyond(self, force: np.ndarray) -> float:
+        """How far the horizontal estimate ``force`` (2,) [N] lies beyond W, |mω² v̂_b| [N]."""
+        return float(np.hypot(*self.force(self.offset(force))))
+
     def force(self, offset: np.ndarray) -> np.ndarray:
         """The part of the force that ``offset`` predicts, −mω² v̂_b (2,) [N]."""
         return -np.asarray(offset, dtype=float) * (self.mass * self.omega**2)

@@ -30,7 +30,9 @@ Cost Σ wᵢ‖Tᵢ q̈ − tᵢ‖² + regularisation, with the tasks: horizont
 (7) with the commanded CoP p held and the push, c̈ = ω²(c − p) + f̂/m, averaged over the time h
 the torques will be held (:func:`lipm_mean_acceleration`), so that the CoM follows (7) and, with
 L̇ = 0 and c̈ᶻ = 0, the contact CoP is p: the model error n of (5) is what the QP's L̇ and c̈ᶻ
-leave; CoM height PD; angular momentum damping L̇ = −K_L L; base and torso upright with the
+leave; CoM height PD; angular momentum damping L̇ = −K_L L (its horizontal rows priced low while
+:attr:`WholeBodyController.recovering`, beyond W: ``WbcConfig.recovery_angular_momentum_weight``);
+base and torso upright with the
 feet's mean yaw; swing-foot pose tracking (feed-forward + PD); a posture PD toward the stand
 configuration.
 
@@ -160,6 +162,12 @@ class WholeBodyController:
         self._sqrt_w = sqrt_w
         self._com_row_scale = (sqrt_w[0:3] / terms.mass)[:, None]
         self._momentum_row_scale = sqrt_w[3:6, None].copy()
+        # beyond W (``recovering``): the horizontal angular-momentum rows priced low
+        recovery_w = sqrt_w.copy()
+        recovery_w[3:5] = math.sqrt(cfg.recovery_angular_momentum_weight)
+        self._recovery_sqrt_w = recovery_w
+        self._recovery_momentum_row_scale = recovery_w[3:6, None].copy()
+        self.recovering = False  # set per tick by the plant: beyond W, see WbcConfig
         self._task = np.zeros((TASK_ROWS, nv))
         self._target = np.zeros(TASK_ROWS)
         self._orientation_rows = (
@@ -295,7 +303,10 @@ class WholeBodyController:
         acc[0], acc[1], acc[2] = a_x, a_y, a_z
         dx, dy, dz, lx, ly, lz = t.centroidal_drift.tolist()
         hx, hy, hz = t.centroidal_momentum[3:].tolist()
-        w = self._sqrt_w
+        if self.recovering:
+            w, momentum_scale = self._recovery_sqrt_w, self._recovery_momentum_row_scale
+        else:
+            w, momentum_scale = self._sqrt_w, self._momentum_row_scale
         kd = cfg.angular_momentum_kd
         y[0:6] = (
             w[0] * (a_x - dx / mass),
@@ -305,7 +316,7 @@ class WholeBodyController:
             w[4] * (-kd * hy - ly),
             w[5] * (-kd * hz - lz),
         )
-        np.multiply(t.centroidal_map[3:], self._momentum_row_scale, out=T[3:6])
+        np.multiply(t.centroidal_map[3:], momentum_scale, out=T[3:6])
         heading = self._heading_of(feet[0].yaw, feet[1].yaw)
         for name, rows, target, scale in self._orientation_rows:
             orientation = t.orientation(name)

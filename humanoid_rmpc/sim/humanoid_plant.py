@@ -47,6 +47,7 @@ from dataclasses import dataclass, field, replace
 import mujoco
 import numpy as np
 
+from humanoid_rmpc.control.force_prediction import ForcePrediction
 from humanoid_rmpc.control.wbc import WbcConfig, WbcSolution, WholeBodyController
 from humanoid_rmpc.control.wbc_tasks import RobotTerms, find_frame
 from humanoid_rmpc.errors import ScenarioError, SolverError
@@ -80,6 +81,13 @@ class HumanoidPlantConfig:
     # tenth or so unrealised over the ≤ 4 ms left in the tick (measured: ~0.3 mm)
     resolve_force_change: float = 2.0
     wbc: WbcConfig = field(default_factory=WbcConfig)
+    # Recovery beyond W (``WbcConfig.recovery_angular_momentum_weight``): W and the robot's mass
+    # and ω (a ForcePrediction), None: never. The whole-body QP recovers in a tick whose command
+    # says the MPC left the planned footsteps (``TickCommand.beyond_w``) or whose external-force
+    # estimate lies beyond W by more than recovery_force: 5 N, 14 % of the paper's 35.6 N (the
+    # estimate of pushes inside W stayed inside W on walk_forward, where they reach W's corners)
+    push_bound: ForcePrediction | None = None
+    recovery_force: float = 5.0  # [N]
 
 
 @dataclass
@@ -302,6 +310,10 @@ class HumanoidPlant:
         retries = self.wbc.retries
         contacts = self._held_touchdowns(command.contacts)
         self.wbc.external_force[:] = self.observer.force
+        bound = self.config.push_bound
+        self.wbc.recovering = bound is not None and (
+            command.beyond_w or bound.beyond(self.observer.force[:2]) > self.config.recovery_force
+        )
         try:
             sol = self.wbc.compute(command.cop, command.com_height, command.omega, contacts, hold)
         except SolverError as err:

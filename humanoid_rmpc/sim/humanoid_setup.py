@@ -15,6 +15,7 @@ import time
 import mujoco
 import numpy as np
 
+from humanoid_rmpc.control.force_prediction import ForcePrediction
 from humanoid_rmpc.control.wbc import WbcConfig
 from humanoid_rmpc.errors import ModelError, ScenarioError
 from humanoid_rmpc.plan.contacts import ContactTargets, standing_foot
@@ -30,7 +31,8 @@ class RecordedHumanoidPlant(HumanoidPlant):
     (for the 3-D recording), the wall times of the whole-body QP and of the whole tick, the
     running counts of failed QPs and of held touchdowns, each sole's measured contact wrench and
     CoP, the actuated joints' positions and torques (``robot.joint_names`` order), and the
-    momentum observer's external force, the estimate the next whole-body QP starts from."""
+    momentum observer's external force, the estimate the next whole-body QP starts from, and
+    whether the QP was recovering (beyond W)."""
 
     _wbc_us = 0.0
 
@@ -56,6 +58,7 @@ class RecordedHumanoidPlant(HumanoidPlant):
             "joint_positions": self.q[self.robot.actuated_q_indices],  # [rad]
             "joint_torques": self._torques.copy(),  # [N m] applied (clipped to the limits)
             "external_force": self.observer.force.copy(),  # [N] f̂, world, last MuJoCo step
+            "wbc_recovering": float(self.wbc.recovering),  # 1: beyond W, angular momentum free
         }
         return out
 
@@ -95,6 +98,11 @@ def make_humanoid_plant(setup) -> RecordedHumanoidPlant:
         torso_frame=desc.torso_frame,
         leg_joint_words=desc.leg_joint_words,
         wbc=WbcConfig(friction=s.plant.friction),
+        push_bound=(
+            ForcePrediction(setup.margins.W, s.robot.mass, setup.omega)
+            if s.plant.momentum_recovery
+            else None
+        ),
     )
     plant = RecordedHumanoidPlant(robot, config)
     settle(plant, setup, s.plant.settle)

@@ -41,6 +41,9 @@ class TickCommand:
     omega: float  # [1/s]
     contacts: ContactTargets
     support: Polytope | None = None  # 𝒫 of this tick (the plan's support polygon)
+    # the MPC left the planned footsteps' QP this period (footstep adaptation moved, retimed,
+    # held, inserted or relaxed): beyond W; the full body may recover with its angular momentum
+    beyond_w: bool = False
 
 
 class Plant(Protocol):

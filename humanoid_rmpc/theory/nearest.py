@@ -13,6 +13,8 @@ def nearest_point(polygon, point: np.ndarray) -> np.ndarray:
     verts = polygon.vertices()
     ends = np.roll(verts, -1, axis=0)
     edges = ends - verts
-    share = np.clip(((point - verts) * edges).sum(axis=1) / (edges * edges).sum(axis=1), 0.0, 1.0)
+    lengths = (edges * edges).sum(axis=1)  # zero for a degenerate polygon's repeated vertices
+    along = ((point - verts) * edges).sum(axis=1)
+    share = np.clip(np.divide(along, lengths, out=np.zeros_like(along), where=lengths > 0), 0, 1)
     closest = verts + share[:, None] * edges
     return closest[np.argmin(((closest - point) ** 2).sum(axis=1))]
