@@ -54,6 +54,21 @@ def test_the_prediction_is_the_part_of_the_estimate_beyond_w(W):
     assert inside >= 10 and outside >= 200
 
 
+def test_how_far_beyond_w_a_force_lies():
+    """``beyond``: |mω² v̂_b| [N], zero inside W; for the disc W of f_max, |f| − f_max along a
+    face normal of its circumscribed polygon; for W a single point (no push designed for), |f|
+    (a degenerate polygon: its repeated vertices have zero-length edges)."""
+    W = push_disc(35.6, MASS, OMEGA)
+    predict = ForcePrediction(W, MASS, OMEGA)
+    assert predict.beyond(np.array([30.0, 0.0])) == 0.0
+    normal = W.H[0] / np.linalg.norm(W.H[0])  # a face's outward normal, in CoP terms
+    face = W.h[0] / np.linalg.norm(W.H[0]) * MASS * OMEGA**2  # [N] its distance, as a force
+    force = -(face + 12.0) * normal  # v = −f/(mω²) points along the normal
+    assert predict.beyond(force) == pytest.approx(12.0, abs=1e-9)
+    point = ForcePrediction(uncertainty_box((0.0, 0.0), (0.0, 0.0)), MASS, OMEGA)
+    assert point.beyond(np.array([3.0, -4.0])) == pytest.approx(5.0, abs=1e-9)
+
+
 def test_the_prediction_is_held_over_the_horizon():
     """v̂_b at every step and at the end, each period anew; nothing inside W."""
     predict = ForcePrediction(push_disc(35.6, MASS, OMEGA), MASS, OMEGA, N)
