@@ -109,6 +109,14 @@ def test_steps_inserted_from_standing(scenario_data):
     np.testing.assert_allclose(inserted.landing(3) - inserted.landing(1), [0.0, 0.2])
     with pytest.raises(ValueError, match="last phase"):
         _plan(scenario_data).with_steps(0.5, "right", 0.6, 0.1)
+    # steps again at the start of the standing phase after the inserted ones: its start is a
+    # sum of durations (2.4000000000000004 s) that the period's time (2.4 s) is a hair short of;
+    # the plan's own phase lookup (to 1e-9 s) has it standing, and so must the insertion
+    start = inserted.phases[-1].start
+    t = round(start, 6)
+    assert inserted.phase_index(t) == len(inserted.phases) - 1
+    again = inserted.with_steps(t, "left", single=0.6, double=0.1)
+    assert again.inserted == 4
 
 
 def test_a_step_of_the_other_foot_inserted_first_while_walking(scenario_data):

@@ -166,7 +166,7 @@ class AdaptivePlan(FootstepPlan):
         double support the other foot steps to beside it as the feet stand now; then standing."""
         last = len(self.phases) - 1
         phase = self.phases[last]
-        if phase.support != "both" or not phase.start <= t:
+        if phase.support != "both" or not phase.start <= t + 1e-9:  # phase_index's tolerance
             raise ValueError("steps are inserted only into the last phase, in double support")
         stance = OTHER[swing]
         feet = phase.feet
