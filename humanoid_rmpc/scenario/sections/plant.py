@@ -55,11 +55,11 @@ class PlantParams:
     momentum_recovery: bool = boolean(
         "momentum_recovery",
         True,
-        meaning="full body: beyond W — the momentum observer's force estimate more than 5 N "
-        "outside W, or footstep adaptation leaving the planned footsteps' QP — the whole-body QP "
-        "prices the horizontal rate of change of angular momentum low (1 instead of 100 on "
-        "(N·m)²): the CoM follows the LIPM and the angular momentum takes what the sole cannot "
-        "(the hip strategy); within W nothing changes",
+        meaning="full body: beyond W — on one sole, the momentum observer's force estimate more "
+        "than 5 N outside W; or footstep adaptation leaving the planned footsteps' QP — the "
+        "whole-body QP prices the horizontal rate of change of angular momentum low (1 instead "
+        "of 100 on (N·m)²): the CoM follows the LIPM and the angular momentum takes what the "
+        "sole cannot (the hip strategy); within W nothing changes",
     )
     model_error: bool = boolean(
         "model_error",
