@@ -67,6 +67,11 @@ def test_how_far_beyond_w_a_force_lies():
     assert predict.beyond(force) == pytest.approx(12.0, abs=1e-9)
     point = ForcePrediction(uncertainty_box((0.0, 0.0), (0.0, 0.0)), MASS, OMEGA)
     assert point.beyond(np.array([3.0, -4.0])) == pytest.approx(5.0, abs=1e-9)
+    # inside W's inscribed disc it skips the projection: the same value everywhere
+    rng = np.random.default_rng(5)
+    for f in rng.uniform(-45.0, 45.0, size=(300, 2)):
+        exact = float(np.hypot(*predict.force(predict.offset(f))))
+        assert predict.beyond(f) == pytest.approx(exact, abs=1e-12)
 
 
 def test_the_prediction_is_held_over_the_horizon():

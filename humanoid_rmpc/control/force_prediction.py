@@ -31,6 +31,8 @@ tracking feedback, which uses the margin KZ (and, saturating, the whole sole) ag
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from humanoid_rmpc.theory.lipm import push_to_uncertainty
@@ -43,6 +45,11 @@ class ForcePrediction:
 
     def __init__(self, W: Polytope, mass: float, omega: float, horizon: int = 1) -> None:
         self.W, self.mass, self.omega, self.horizon = W, mass, omega, horizon
+        # [N] the largest force whose v lies in W whatever its direction: the distance from the
+        # origin to W's nearest face (W holds the origin), as a force
+        norms = np.linalg.norm(W.H, axis=1)
+        faces = np.divide(W.h, norms, out=np.zeros_like(W.h), where=norms > 0)
+        self._inner_force = max(0.0, float(faces.min(initial=np.inf))) * mass * omega**2
 
     def horizon_offsets(self, force: np.ndarray) -> np.ndarray | None:
         """v̂_b at steps 0 … N−1 and at the terminal state (N + 1, 2) [m] for this period's
@@ -59,6 +66,8 @@ class ForcePrediction:
 
     def beyond(self, force: np.ndarray) -> float:
         """How far the horizontal estimate ``force`` (2,) [N] lies beyond W, |mω² v̂_b| [N]."""
+        if math.hypot(float(force[0]), float(force[1])) <= self._inner_force:
+            return 0.0  # inside W's inscribed disc: no projection needed (the per-tick case)
         return float(np.hypot(*self.force(self.offset(force))))
 
     def force(self, offset: np.ndarray) -> np.ndarray:
