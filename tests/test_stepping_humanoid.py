@@ -162,9 +162,10 @@ def test_full_body_double_support_held_after_a_push_towards_the_next_stance_foot
 def test_full_body_within_w_momentum_recovery_changes_nothing():
     """walk_forward's first 3 s (random pushes in W): the force estimate never lies beyond W and
     no period leaves the planned footsteps, so the whole-body QP never recovers and the run is
-    the run without momentum recovery, to the round-off two full-body runs differ by."""
-    on = api.simulate(api.load("walk_forward", duration=3.0))
-    off = api.simulate(api.load("walk_forward", ["plant.momentum_recovery=false"], duration=3.0))
+    the run without momentum recovery, to the round-off two full-body runs differ by (with the
+    earliest recovery, on the force estimate: ``push``)."""
+    on = api.simulate(api.load("walk_forward", ["plant.momentum_recovery=push"], duration=3.0))
+    off = api.simulate(api.load("walk_forward", ["plant.momentum_recovery=off"], duration=3.0))
     assert np.abs(on.log["push"]).max() > 25.0
     assert not on.log["wbc_recovering"].any()
     for key in ("com", "cop", "qpos"):
@@ -174,13 +175,18 @@ def test_full_body_within_w_momentum_recovery_changes_nothing():
 def test_full_body_angular_momentum_takes_a_push_no_stepping_survives():
     """walk_push_momentum: 150 N for 0.2 s to the left early in the left single support, a push
     no stepping of the LIPM survives (tests/test_push_viability.py has the bound). Fixed
-    footsteps fall, and so does adaptation with the whole-body QP's momentum recovery off; with
-    it the robot walks on, the measured CoP in the support polygon at every tick. The QP
-    recovers from the tick after the push begins (the force estimate beyond W) and is back on
-    its nominal weights within 1 s of the push's end."""
+    footsteps fall, and so does adaptation with the whole-body QP's momentum recovery off, or
+    on only from the first period whose planned footsteps are infeasible (the default); with
+    the recovery from the tick the force estimate leaves W (the file's ``push``) the robot walks
+    on, the measured CoP in the support polygon at every tick, and the QP is back on its
+    nominal weights within 1 s of the push's end."""
     run = _saved(
         "walk_push_momentum",
-        [["plan.adapt.enabled=false"], ["plant.momentum_recovery=false"]],
+        [
+            ["plan.adapt.enabled=false"],
+            ["plant.momentum_recovery=off"],
+            ["plant.momentum_recovery=adapted"],
+        ],
     )
     t, recovering = run.log["time"], run.log["wbc_recovering"] > 0
     start = run.scenario.disturbances[0].start

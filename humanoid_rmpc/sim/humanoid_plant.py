@@ -42,6 +42,7 @@ contact slammed it down: tens of mm of CoP error for that tick.
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass, field, replace
 
 import mujoco
@@ -84,13 +85,12 @@ class HumanoidPlantConfig:
     # Recovery beyond W (``WbcConfig.recovery_angular_momentum_weight``): W and the robot's mass
     # and ω (a ForcePrediction), None: never. The whole-body QP recovers in a tick whose command
     # says the MPC left the planned footsteps (``TickCommand.beyond_w``), or, on one sole, whose
-    # external-force estimate lies beyond W by more than recovery_force: 5 N, 14 % of the
-    # paper's 35.6 N (the estimate of pushes inside W stayed inside W on walk_forward, where they
-    # reach W's corners). One sole leaves no room and the push must be met at once; on both the
-    # CoP has the hull of the soles, and recovering there on the force alone left standing runs
-    # with a tick or two of no sole loaded (README: the variants measured).
+    # external-force estimate lies beyond W by more than recovery_force (inf: never on the force
+    # alone; ``[plant] momentum_recovery``). On both soles the CoP has the hull of the soles, and
+    # recovering there on the force alone left standing runs with a tick or two of no sole
+    # loaded (README: the variants measured).
     push_bound: ForcePrediction | None = None
-    recovery_force: float = 5.0  # [N]
+    recovery_force: float = math.inf  # [N]
 
 
 @dataclass
@@ -314,10 +314,17 @@ class HumanoidPlant:
         contacts = self._held_touchdowns(command.contacts)
         self.wbc.external_force[:] = self.observer.force
         bound = self.config.push_bound
-        single = contacts.left.in_contact != contacts.right.in_contact
-        self.wbc.recovering = bound is not None and (
-            command.beyond_w
-            or (single and bound.beyond(self.observer.force[:2]) > self.config.recovery_force)
+        threshold = self.config.recovery_force
+        self.wbc.recovering = (
+            bound is not None
+            and (
+                command.beyond_w
+                or (
+                    threshold < math.inf
+                    and contacts.left.in_contact != contacts.right.in_contact  # on one sole
+                    and bound.beyond(self.observer.force[:2]) > threshold
+                )
+            )
         )
         try:
             sol = self.wbc.compute(command.cop, command.com_height, command.omega, contacts, hold)

@@ -10,6 +10,7 @@ height.
 
 from __future__ import annotations
 
+import math
 import time
 
 import mujoco
@@ -24,6 +25,10 @@ from humanoid_rmpc.sim.humanoid_plant import HumanoidPlant, HumanoidPlantConfig
 from humanoid_rmpc.sim.plant import Measurement, TickCommand
 
 FOOT_TOLERANCE = 1e-3  # [m]
+# [N] ``[plant] momentum_recovery = "push"``: recover on one sole from a force estimate this far
+# beyond W, 14 % of the paper's 35.6 N (the estimates of pushes inside W stayed inside W on
+# walk_forward, where they reach W's corners)
+RECOVERY_FORCE = 5.0
 
 
 class RecordedHumanoidPlant(HumanoidPlant):
@@ -99,10 +104,11 @@ def make_humanoid_plant(setup) -> RecordedHumanoidPlant:
         leg_joint_words=desc.leg_joint_words,
         wbc=WbcConfig(friction=s.plant.friction),
         push_bound=(
-            ForcePrediction(setup.margins.W, s.robot.mass, setup.omega)
-            if s.plant.momentum_recovery
-            else None
+            None
+            if s.plant.momentum_recovery == "off"
+            else ForcePrediction(setup.margins.W, s.robot.mass, setup.omega)
         ),
+        recovery_force=RECOVERY_FORCE if s.plant.momentum_recovery == "push" else math.inf,
     )
     plant = RecordedHumanoidPlant(robot, config)
     settle(plant, setup, s.plant.settle)

@@ -10,6 +10,7 @@ from humanoid_rmpc.scenario.fields import Table
 from humanoid_rmpc.scenario.spec import Section, boolean, choice, integer, number
 
 PLANTS = ("lipm", "humanoid")
+RECOVERIES = ("adapted", "push", "off")
 
 
 @dataclass(frozen=True)
@@ -52,14 +53,17 @@ class PlantParams:
         high=10.0,
         meaning="full body: stand under the whole-body QP this long before the clock starts",
     )
-    momentum_recovery: bool = boolean(
+    momentum_recovery: str = choice(
         "momentum_recovery",
-        True,
-        meaning="full body: beyond W — on one sole, the momentum observer's force estimate more "
-        "than 5 N outside W; or footstep adaptation leaving the planned footsteps' QP — the "
-        "whole-body QP prices the horizontal rate of change of angular momentum low (1 instead "
-        "of 100 on (N·m)²): the CoM follows the LIPM and the angular momentum takes what the "
-        "sole cannot (the hip strategy); within W nothing changes",
+        RECOVERIES,
+        "adapted",
+        meaning="full body, beyond W: the whole-body QP prices the horizontal rate of change of "
+        "angular momentum low (1 instead of 100 on (N·m)²), so that the CoM follows the LIPM "
+        "and the angular momentum takes what the sole cannot (the hip strategy) — adapted: in "
+        "the periods in which footstep adaptation leaves the planned footsteps' QP; push: also, "
+        "on one sole, from the tick the momentum observer's force estimate lies more than 5 N "
+        "beyond W (sooner, and measured worse on faster gaits: README); off: never. Within W "
+        "nothing changes",
     )
     model_error: bool = boolean(
         "model_error",
