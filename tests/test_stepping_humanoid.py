@@ -10,7 +10,6 @@ import numpy as np
 from humanoid_rmpc import api
 from humanoid_rmpc.app.summary import COP_TOLERANCE
 from humanoid_rmpc.robot.loading import load_robot
-from humanoid_rmpc.theory.sets import Polytope
 
 
 def test_within_w_the_adapted_full_body_run_is_the_fixed_run():
@@ -40,43 +39,15 @@ def _soles(log) -> dict[str, np.ndarray]:
     return {side: np.array(v) for side, v in out.items()}
 
 
-def _contact_margin(log) -> np.ndarray:
-    """Per tick, the measured CoP's distance inside the hull of the soles that carry load
-    (> 1 N), each sole's rectangle where MuJoCo has it [m] (negative: outside)."""
-    robot = load_robot()
-    data = mujoco.MjData(robot.mj_model)
-    half = np.array(robot.sole_half_extents)
-    corners = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]]) * half
-    out = np.full(len(log["time"]), np.nan)
-    rows = zip(log["qpos"], log["sole_normal_force"], log["cop"], strict=True)
-    for k, (q, loads, cop) in enumerate(rows):
-        data.qpos[:] = q
-        mujoco.mj_kinematics(robot.mj_model, data)
-        points = []
-        for side, load in zip(("left", "right"), loads, strict=True):
-            if load > 1.0:
-                site = robot.sole_site_ids[side]
-                rotation = data.site_xmat[site].reshape(3, 3)[:2, :2]
-                points.append(data.site_xpos[site][:2] + corners @ rotation.T)
-        if points:
-            out[k] = Polytope.from_vertices(np.vstack(points)).signed_distance(cop)
-    return out
-
-
-def _saved(name: str, losing: list[list[str]], duration: float = 6.0, planned: bool = True):
+def _saved(name: str, losing: list[list[str]], duration: float = 6.0):
     """The first ``duration`` s of ``name``: it falls with each of the ``losing`` override lists,
-    and as shipped walks on with the measured CoP in the support polygon at every tick — the
-    planned one (exit code 0), or with ``planned=False`` the soles that carry load; returns
-    that run."""
+    and as shipped walks on with exit code 0, the measured CoP in the support polygon at every
+    tick; returns that run."""
     for overrides in losing:
         assert api.simulate(api.load(name, overrides, duration=duration)).summary["fell"]
     run = api.simulate(api.load(name, duration=duration))
-    if planned:
-        assert run.exit_code == 0, run.summary["stop_reason"]
-        assert run.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
-    else:
-        assert run.summary["completed"] and not run.summary["fell"], run.summary["stop_reason"]
-        assert np.nanmin(_contact_margin(run.log)) >= -COP_TOLERANCE["humanoid"]
+    assert run.exit_code == 0, run.summary["stop_reason"]
+    assert run.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
     return run
 
 
@@ -84,11 +55,9 @@ def test_full_body_recovery_step_beyond_w():
     """walk_push_stepping: 150 N for 0.2 s (30 N·s) to the right while the right foot swings.
     With fixed footsteps the robot falls; with adaptation the right foot's touchdown comes
     sooner and farther out, the whole-body QP follows the re-planned swing, the sole lands
-    where the adapted plan says, and the walk goes on with the measured CoP in the soles that
-    carry load at every tick (the swinging sole, its descent retimed, grazes the floor at
-    2.51 s, 90 ms before its touchdown: the CoP is then between both soles, outside the planned
-    single support, exit 1)."""
-    run = _saved("walk_push_stepping", [["plan.adapt.enabled=false"]], planned=False)
+    where the adapted plan says, and the walk goes on with the measured CoP in the support
+    polygon at every tick."""
+    run = _saved("walk_push_stepping", [["plan.adapt.enabled=false"]])
     adaptation = run.summary["adaptation"]
     assert adaptation["steps_decided"] >= 1 and adaptation["max_landing_shift_m"] > 0.05
     plan = run.result.setup.plan
