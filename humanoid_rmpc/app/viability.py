@@ -37,7 +37,6 @@ from humanoid_rmpc.theory.push_viability import (
     survivable,
 )
 
-AXES = ("x", "y")
 _YAW_TOLERANCE = 1e-9  # [rad]
 
 

@@ -32,9 +32,8 @@ the torques will be held (:func:`lipm_mean_acceleration`), so that the CoM follo
 L̇ = 0 and c̈ᶻ = 0, the contact CoP is p: the model error n of (5) is what the QP's L̇ and c̈ᶻ
 leave; CoM height PD; angular momentum damping L̇ = −K_L L (its horizontal rows priced low while
 :attr:`WholeBodyController.recovering`, beyond W: ``WbcConfig.recovery_angular_momentum_weight``);
-base and torso upright with the
-feet's mean yaw; swing-foot pose tracking (feed-forward + PD); a posture PD toward the stand
-configuration.
+base and torso upright with the feet's mean yaw; swing-foot pose tracking (feed-forward + PD); a
+posture PD toward the stand configuration.
 
 Per tick the build fills preallocated arrays in place: the rows of the task matrix are written
 with their weights folded into the copy, the Hessian's q̈ block is one product TᵀT, and what

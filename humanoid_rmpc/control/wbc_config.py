@@ -44,13 +44,14 @@ class WbcConfig:
     com_height_weight: float = 1e4
     angular_momentum_weight: float = 100.0  # on (N·m)²: 1 N·m of L̇ moves the CoP by 1.8 mm
     yaw_momentum_weight: float = 1.0  # on (N·m)²: L̇_z does not move the CoP
-    # Beyond W (a push the margins do not cover: on one sole the plant's force estimate beyond
-    # W, or the planned footsteps' QP infeasible) the CoP is at the edge of the sole and the
+    # Beyond W (a push the margins do not cover: footstep adaptation leaving the planned
+    # footsteps' QP, or with [plant] momentum_recovery = "push" on one sole the plant's force
+    # estimate beyond W; sim.humanoid_plant decides) the CoP is at the edge of the sole and the
     # guarantee is gone; what keeps the robot up is the capture point, which follows the CoM.
     # The horizontal L̇ rows are then priced at this weight: 1 mm of CoP-equivalent L̇ costs
     # 0.32 against c̈'s 15, so the CoM follows the LIPM and the angular momentum takes what the
     # sole cannot (the hip strategy: the centroidal moment pivot leaves the sole while the CoP
-    # stays in it). Within W the QP is the one above (see sim.humanoid_plant: recovery).
+    # stays in it). Within W the QP is the one above.
     recovery_angular_momentum_weight: float = 1.0  # on (N·m)²
     base_weight: float = 10.0  # on (rad/s²)²
     torso_weight: float = 1.0
