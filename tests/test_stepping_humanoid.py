@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+import pytest
 
 from humanoid_rmpc import api
 from humanoid_rmpc.app.summary import COP_TOLERANCE
@@ -136,7 +137,7 @@ def test_full_body_within_w_momentum_recovery_changes_nothing():
     on = api.simulate(api.load("walk_forward", ["plant.momentum_recovery=push"], duration=3.0))
     off = api.simulate(api.load("walk_forward", ["plant.momentum_recovery=off"], duration=3.0))
     assert np.abs(on.log["push"]).max() > 25.0
-    assert not on.log["wbc_recovering"].any()
+    assert not on.log["wbc_recovering"].any() and on.summary["wbc_recovery_s"] == 0.0
     for key in ("com", "cop", "qpos"):
         np.testing.assert_allclose(on.log[key], off.log[key], rtol=0, atol=1e-9, err_msg=key)
 
@@ -162,3 +163,6 @@ def test_full_body_angular_momentum_takes_a_push_no_stepping_survives():
     assert not recovering[t < start].any()
     assert recovering[(t > start + 0.006) & (t < start + 0.2)].all()
     assert not recovering[t > start + 1.2].any()
+    tau = run.scenario.timing.tau
+    assert run.summary["wbc_recovery_s"] == pytest.approx(recovering.sum() * tau)
+    assert run.summary["wbc_recovery_s"] >= 0.2 - tau  # the push's 0.2 s, less the tick's lag

@@ -86,6 +86,8 @@ def summarize(result: RunResult) -> dict:
             summary[key] = _stats(log[key])
     if "wbc_failed_solves" in log and log["wbc_failed_solves"].size:
         summary["wbc_failures"] = int(log["wbc_failed_solves"][-1])
+    if "wbc_recovering" in log:  # [s] of ticks the whole-body QP recovered (beyond W)
+        summary["wbc_recovery_s"] = float(np.count_nonzero(log["wbc_recovering"]) * s.timing.tau)
     return strict(summary)
 
 
