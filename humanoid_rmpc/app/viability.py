@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from humanoid_rmpc.plan.footsteps import FootstepPlan
+from humanoid_rmpc.plan.footsteps import OTHER, FootstepPlan
 from humanoid_rmpc.scenario.schema import Scenario
 from humanoid_rmpc.theory.lipm import natural_frequency
 from humanoid_rmpc.theory.push_viability import (
@@ -65,9 +65,7 @@ def axis_states(plan: FootstepPlan, t: float, capture_point: np.ndarray) -> tupl
                 f"the {side} sole's yaw at t = {t:.3f} s must be 0 rad for a per-axis bound, "
                 f"got {pose.yaw:.4f}"
             )
-    swinging = (
-        None if phase.support == "both" else ("left" if phase.support == "right" else "right")
-    )
+    swinging = None if phase.support == "both" else OTHER[phase.support]
     elapsed = t - phase.start  # [s] since the lift-off, or since the double support began
     return tuple(
         AxisState(

@@ -46,10 +46,9 @@ class ForcePrediction:
     def __init__(self, W: Polytope, mass: float, omega: float, horizon: int = 1) -> None:
         self.W, self.mass, self.omega, self.horizon = W, mass, omega, horizon
         # [N] the largest force whose v lies in W whatever its direction: the distance from the
-        # origin to W's nearest face (W holds the origin), as a force
-        norms = np.linalg.norm(W.H, axis=1)
-        faces = np.divide(W.h, norms, out=np.zeros_like(W.h), where=norms > 0)
-        self._inner_force = max(0.0, float(faces.min(initial=np.inf))) * mass * omega**2
+        # origin to W's boundary (W holds the origin), as a force
+        inner = max(0.0, float(W.signed_distance(np.zeros(W.dim))))
+        self._inner_force = inner * mass * omega**2
 
     def horizon_offsets(self, force: np.ndarray) -> np.ndarray | None:
         """v̂_b at steps 0 … N−1 and at the terminal state (N + 1, 2) [m] for this period's

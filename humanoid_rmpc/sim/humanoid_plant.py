@@ -42,7 +42,6 @@ contact slammed it down: tens of mm of CoP error for that tick.
 from __future__ import annotations
 
 import logging
-import math
 from dataclasses import dataclass, field, replace
 
 import mujoco
@@ -82,15 +81,18 @@ class HumanoidPlantConfig:
     # tenth or so unrealised over the ≤ 4 ms left in the tick (measured: ~0.3 mm)
     resolve_force_change: float = 2.0
     wbc: WbcConfig = field(default_factory=WbcConfig)
-    # Recovery beyond W (``WbcConfig.recovery_angular_momentum_weight``): W and the robot's mass
-    # and ω (a ForcePrediction), None: never. The whole-body QP recovers in a tick whose command
-    # says the MPC left the planned footsteps (``TickCommand.beyond_w``), or, on one sole, whose
-    # external-force estimate lies beyond W by more than recovery_force (inf: never on the force
-    # alone; ``[plant] momentum_recovery``). On both soles the CoP has the hull of the soles, and
-    # recovering there on the force alone left standing runs with a tick or two of no sole
-    # loaded (README: the variants measured).
+    # Recovery beyond W (``WbcConfig.recovery_angular_momentum_weight``, ``[plant]
+    # momentum_recovery``): with momentum_recovery the whole-body QP recovers in a tick whose
+    # command says the MPC left the planned footsteps (``TickCommand.beyond_w``); with a
+    # push_bound (W and the robot's mass and ω) also, on one sole, in a tick whose external-force
+    # estimate lies beyond W by more than recovery_force: 5 N, 14 % of the paper's 35.6 N (the
+    # estimates of pushes inside W stayed inside W on walk_forward, where they reach W's
+    # corners). On both soles the CoP has the hull of the soles, and recovering there on the
+    # force alone left standing runs with a tick or two of no sole loaded (README: the variants
+    # measured).
+    momentum_recovery: bool = False
     push_bound: ForcePrediction | None = None
-    recovery_force: float = math.inf  # [N]
+    recovery_force: float = 5.0  # [N]
 
 
 @dataclass
@@ -313,16 +315,15 @@ class HumanoidPlant:
         retries = self.wbc.retries
         contacts = self._held_touchdowns(command.contacts)
         self.wbc.external_force[:] = self.observer.force
-        bound = self.config.push_bound
-        threshold = self.config.recovery_force
+        cfg, bound = self.config, self.config.push_bound
         self.wbc.recovering = (
-            bound is not None
+            cfg.momentum_recovery
             and (
                 command.beyond_w
                 or (
-                    threshold < math.inf
+                    bound is not None
                     and contacts.left.in_contact != contacts.right.in_contact  # on one sole
-                    and bound.beyond(self.observer.force[:2]) > threshold
+                    and bound.beyond(self.observer.force[:2]) > cfg.recovery_force
                 )
             )
         )

@@ -10,7 +10,6 @@ height.
 
 from __future__ import annotations
 
-import math
 import time
 
 import mujoco
@@ -25,10 +24,6 @@ from humanoid_rmpc.sim.humanoid_plant import HumanoidPlant, HumanoidPlantConfig
 from humanoid_rmpc.sim.plant import Measurement, TickCommand
 
 FOOT_TOLERANCE = 1e-3  # [m]
-# [N] ``[plant] momentum_recovery = "push"``: recover on one sole from a force estimate this far
-# beyond W, 14 % of the paper's 35.6 N (the estimates of pushes inside W stayed inside W on
-# walk_forward, where they reach W's corners)
-RECOVERY_FORCE = 5.0
 
 
 class RecordedHumanoidPlant(HumanoidPlant):
@@ -103,12 +98,12 @@ def make_humanoid_plant(setup) -> RecordedHumanoidPlant:
         torso_frame=desc.torso_frame,
         leg_joint_words=desc.leg_joint_words,
         wbc=WbcConfig(friction=s.plant.friction),
+        momentum_recovery=s.plant.momentum_recovery != "off",
         push_bound=(
-            None
-            if s.plant.momentum_recovery == "off"
-            else ForcePrediction(setup.margins.W, s.robot.mass, setup.omega)
+            ForcePrediction(setup.margins.W, s.robot.mass, setup.omega)
+            if s.plant.momentum_recovery == "push"
+            else None
         ),
-        recovery_force=RECOVERY_FORCE if s.plant.momentum_recovery == "push" else math.inf,
     )
     plant = RecordedHumanoidPlant(robot, config)
     settle(plant, setup, s.plant.settle)

@@ -46,6 +46,8 @@ import math
 from dataclasses import dataclass, replace
 from typing import NamedTuple
 
+from humanoid_rmpc.theory.lipm import push_to_uncertainty
+
 SIDES = ("left", "right")
 _OTHER = {"left": "right", "right": "left"}
 BOTH = "both"
@@ -86,8 +88,8 @@ class Verdict(NamedTuple):
 
 
 def push_offset(force: float, mass: float, omega: float) -> float:
-    """d = f / (m ω²) [m]: the CoP offset that balances a force f [N] on the CoM."""
-    return force / (mass * omega * omega)
+    """d = f / (m ω²) [m]: the CoP offset that balances a force f [N] on the CoM, −v of (27)."""
+    return -float(push_to_uncertainty(force, mass, omega))
 
 
 def mirrored(state: AxisState, stepping: Stepping) -> tuple[AxisState, Stepping]:
