@@ -1,15 +1,15 @@
 """The momentum-recovery variants beyond W on other gaits and robots: 30 full-body runs per mode.
 
-Usage: python benchmarks/recovery_gaits.py [MODE ...] [--workers 2] [--after 4.0]
+Usage: python benchmarks/recovery_gaits.py [MODE ...] [--workers 2] [--after 3.8]
 
 MODE is a ``[plant] momentum_recovery`` value (default: off adapted push). Each run is one of the
 shipped walks with its disturbances replaced by one 0.2 s push beyond W, footstep adaptation on:
 150 N on walk_fast, walk_turn and humanoid_s3_walk, 250 N on TALOS (talos_walk_forward), 90 N on
 the G1 (g1_walk_forward), each in three directions (45°, 90°, 270°) at two onsets (2.3 s, 3.1 s),
-run until ``--after`` seconds after the push ends (or the file's end): 3.1, 4.2 and 7.6 times
-the f_max of (27) of HRP-2, TALOS and the G1, pushes no fixed-footstep run is built for. Prints per
-mode the runs still up at the end (no fall) and those with exit code 0 (also the CoP in the
-planned polygon at every tick), then every run that is not both.
+run until ``--after`` seconds after the push ends (or the file's end). The forces are 3.1, 4.2 and
+7.6 times the f_max of (27) of HRP-2, TALOS and the G1. Prints per mode the runs still up at the
+end (push_campaign's criterion: no fall, no divergence) and those with exit code 0 (also the CoP
+in the planned polygon at every tick), then every run that is not both.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import argparse
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
+from push_campaign import up  # the campaigns' "up" (benchmarks/ is the script's directory)
 
 from humanoid_rmpc import api
 
@@ -52,8 +53,7 @@ def one(job: tuple[str, float, float, float, str, float]) -> tuple:
     duration = min(full.duration, round(start + PUSH + after, 6))
     run = api.simulate(api.load(name, overrides, duration=duration))
     s = run.summary
-    up = s["stop_reason"] == "completed" and not (s["fell"] or s["diverged"])
-    return name, angle, start, mode, up, run.exit_code, s["stop_reason"]
+    return name, angle, start, mode, up(s), run.exit_code, s["stop_reason"]
 
 
 def main() -> None:
@@ -77,8 +77,8 @@ def main() -> None:
             f"{mode:8s} up {sum(r[4] for r in mine)}/{len(mine)}, "
             f"exit 0 {sum(r[5] == 0 for r in mine)}/{len(mine)}"
         )
-        for name, angle, start, _, up, code, reason in mine:
-            if not up or code != 0:
+        for name, angle, start, _, still_up, code, reason in mine:
+            if not still_up or code != 0:
                 print(f"    {name:20s} {angle:5.0f}° {start:.1f} s  exit {code}  {reason}")
 
 
