@@ -214,6 +214,42 @@ def test_mass_matrix_and_bias_forces_agree(robot: RobotModel, seed: int) -> None
     assert np.max(np.abs(b_pin - robot.force_from_mj(qpos, bias_mj))) < 1e-9
 
 
+def test_euler_step_is_the_implicitfast_step(robot: RobotModel) -> None:
+    """A robot with damped hinges runs MuJoCo's Euler integrator, which then integrates the
+    joint damping implicitly (M + h D): with joint damping the only velocity-dependent force
+    (motors of fixed gain), that is implicitfast's step. Standing on the floor (sole contacts)
+    with random joint velocities and torques, 100 steps of each agree bit for bit, while an
+    explicit damping (eulerdamp off) parts them. A robot without damping (G1) keeps
+    implicitfast."""
+    m = robot.mj_model
+    damped = bool((m.dof_damping[6:] > 0).any())
+    if not damped:
+        assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        return
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER
+    implicit = copy.deepcopy(m)
+    implicit.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    explicit = copy.deepcopy(m)
+    explicit.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_EULERDAMP)
+    velocities = np.random.default_rng(3).uniform(-0.5, 0.5, m.nv - 6)  # [rad/s]
+    torques = np.random.default_rng(7).uniform(-0.05, 0.05, robot.nu) * robot.torque_limits
+    runs = []
+    for model in (m, implicit, explicit):
+        data = mujoco.MjData(model)
+        data.qpos[:] = robot.stand_qpos
+        data.qvel[6:] = velocities
+        data.ctrl[:] = robot.ctrl_from_joint_torques(torques)  # [N m]
+        trace = []
+        for _ in range(100):
+            mujoco.mj_step(model, data)
+            trace.append(np.concatenate([data.qpos, data.qvel, data.qacc]))
+        assert data.ncon > 0  # standing on its soles
+        runs.append(np.array(trace))
+    euler, implicitfast, undamped = runs
+    assert np.array_equal(euler, implicitfast)
+    assert np.abs(undamped - implicitfast).max() > 1e-9
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_forward_dynamics_agree(robot: RobotModel, seed: int) -> None:
     """Pinocchio's ABA with the actuator torques and joint damping gives MuJoCo's qacc.

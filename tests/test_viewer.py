@@ -211,7 +211,7 @@ def test_momentum_observer_sees_the_drag_as_the_logged_push(dragged):
     estimate = log["external_force"][:, :2]  # [N]
     dragging = np.linalg.norm(log["push"], axis=1) > 0
     assert dragging.sum() > 10
-    # Newton's law of the whole robot holds to MuJoCo's implicitfast step (its velocity
+    # Newton's law of the whole robot holds to MuJoCo's implicitly damped step (its velocity
     # derivatives enter qacc): measured 0.02 N on a 92 N drag
     error = np.abs(estimate - log["push"]).max()  # [N]
     assert error < 1e-3 * np.abs(log["push"]).max()

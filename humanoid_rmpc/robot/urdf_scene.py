@@ -26,9 +26,13 @@ package's files are never edited or copied. Each change, and why:
 - Every other collision geom may touch the floor, never another link (the fall detection of
   :mod:`humanoid_rmpc.robot.contact` reads those contacts); collision geoms and sole spheres are
   in geom group 3, hidden by MuJoCo's renderer by default, the visual meshes in group 2.
-- A floor, a light, the simulation options of ``models/hrp2_like`` (1 ms, implicitfast,
-  elliptic cones) and a ``stand`` keyframe (computed by :mod:`humanoid_rmpc.robot.stand`; the
-  placeholder written here is replaced by the loader).
+- A floor, a light, the simulation options of ``models/hrp2_like`` (1 ms, elliptic cones,
+  MuJoCo's Euler integrator where a hinge is damped — it then integrates the joint damping
+  implicitly, factoring M + h D as implicitfast does, and takes implicitfast's step bit for bit
+  at ~3 µs less — and implicitfast where none is: without damping Euler's step is explicit,
+  ~1e-5 rad/s from implicitfast's in a step in contact on G1) and a ``stand``
+  keyframe (computed by :mod:`humanoid_rmpc.robot.stand`; the placeholder written here is
+  replaced by the loader).
 """
 
 from __future__ import annotations
@@ -129,7 +133,6 @@ def build_mujoco(desc: RobotDescription, nq: int) -> mujoco.MjModel:
     spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
     spec.compiler.discardvisual = False  # keep the visual meshes (no contact) at compile time
     spec.option.timestep = TIMESTEP
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     root = spec.worldbody.first_body()
     if not _root_inertial_is_explicit(text, root.name):
@@ -141,6 +144,11 @@ def build_mujoco(desc: RobotDescription, nq: int) -> mujoco.MjModel:
             raise ModelError(f"{desc.name}: locked joint {name!r} is not in the URDF")
         spec.delete(joint)
     _add_motors(spec, desc)
+    hinges = [j for j in spec.joints if j.type != mujoco.mjtJoint.mjJNT_FREE]
+    damped = any(float(np.max(j.damping)) > 0.0 for j in hinges)
+    spec.option.integrator = (
+        mujoco.mjtIntegrator.mjINT_EULER if damped else mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    )
     _set_contacts(spec, desc)
     _add_world(spec)
     placeholder = np.zeros(nq)

@@ -3,7 +3,7 @@
        sourced or marked as an estimate in README.md. Actuators are listed legs, arms, then
        chest and head: actuator order is not dof order (map through actuator_trnid). -->
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.001" integrator="implicitfast" cone="elliptic"/>
+  <option timestep="0.001" integrator="Euler" cone="elliptic"/>
 
   <default>
     <default class="hrp2_like">
