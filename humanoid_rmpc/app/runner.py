@@ -97,7 +97,9 @@ class _Loop:
         keys = (*RECORDED, "cop_reference", "desired_cop", "phase")
         self._rows = {key: np.zeros((n_ticks, *TICK_SERIES[key])) for key in keys}
         self._rows["phase"] = np.zeros(n_ticks, dtype=int)
-        self._extras: dict[str, np.ndarray] = {}  # the plant's record, allocated on first use
+        # the plant's own per-tick record (``record_columns``/``record``), allocated once
+        columns = getattr(plant, "record_columns", None)
+        self._extras: dict[str, np.ndarray] = columns(n_ticks) if columns is not None else {}
         self._done = 0  # ticks logged
         self._block = (0, 0)  # the ticks of the last period that logged any
 
@@ -106,7 +108,7 @@ class _Loop:
         setup, tracker, omega, observer = self.setup, self.tracker, self.setup.omega, self.observer
         support = self.plan.phases[phase].polygon
         com_height = setup.scenario.robot.com_height
-        rows, extras = self._rows, self._extras
+        rows = self._rows
         times, coms, velocities = rows["time"], rows["com"], rows["com_velocity"]
         commands, pushes, cops, references = (
             rows["cop_command"],
@@ -114,7 +116,7 @@ class _Loop:
             rows["cop"],
             rows["reference"],
         )
-        record = getattr(self.plant, "tick_record", None)
+        record = getattr(self.plant, "record", None)
         contact_targets, force, step = (
             self.plan.contact_targets,
             self.schedule.force,
@@ -151,12 +153,7 @@ class _Loop:
             applied = measurement.cop
             cops[k] = applied if applied is not None else np.nan
             if record is not None:
-                for key, value in record().items():
-                    column = extras.get(key)
-                    if column is None:
-                        value = np.asarray(value)
-                        column = extras[key] = np.zeros((self.n_ticks, *value.shape), value.dtype)
-                    column[k] = value
+                record(k)
             self._done = k + 1
             tracker.advance()
             x = _state(measurement)

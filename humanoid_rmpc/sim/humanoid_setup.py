@@ -32,9 +32,13 @@ class RecordedHumanoidPlant(HumanoidPlant):
     running counts of failed QPs and of held touchdowns, each sole's measured contact wrench and
     CoP, the actuated joints' positions and torques (``robot.joint_names`` order), and the
     momentum observer's external force, the estimate the next whole-body QP starts from, and
-    whether the QP was recovering (beyond W)."""
+    whether the QP was recovering (beyond W).
+
+    :meth:`record_columns` allocates the record's arrays for a run once; :meth:`record` writes
+    the tick just stepped into row k of each, in place."""
 
     _wbc_us = 0.0
+    _tick_us = 0.0
 
     def _apply_torques(self, command: TickCommand, hold: float) -> None:
         start = time.perf_counter()
@@ -44,26 +48,62 @@ class RecordedHumanoidPlant(HumanoidPlant):
     def step(self, command: TickCommand, push_force: np.ndarray) -> Measurement:
         start = time.perf_counter()
         out = super().step(command, push_force)
-        feet, nan2 = (self.contact.feet["left"], self.contact.feet["right"]), np.full(2, np.nan)
-        self._record = {
-            "qpos": self.data.qpos.copy(),
-            "wbc_solve_us": self._wbc_us,  # the whole-body QP: build, solve, torques
-            "plant_tick_us": (time.perf_counter() - start) * 1e6,  # QP + physics + measurement
-            "wbc_failed_solves": self.stats.failed_solves,  # running count
-            "held_touchdowns": self.stats.held_touchdowns,  # running count of ticks
-            "sole_normal_force": np.array([f.force[2] for f in feet]),  # [N] (left, right)
-            "sole_force": np.array([f.force for f in feet]),  # (2, 3) [N] world
-            "sole_moment_z": np.array([f.moment_z for f in feet]),  # [N m] about each CoP
-            "sole_cop": np.array([f.cop if f.cop is not None else nan2 for f in feet]),  # [m]
-            "joint_positions": self.q[self.robot.actuated_q_indices],  # [rad]
-            "joint_torques": self._torques.copy(),  # [N m] applied (clipped to the limits)
-            "external_force": self.observer.force.copy(),  # [N] f̂, world, last MuJoCo step
-            "wbc_recovering": float(self.wbc.recovering),  # 1: beyond W, angular momentum free
-        }
+        self._tick_us = (time.perf_counter() - start) * 1e6
         return out
 
-    def tick_record(self) -> dict[str, np.ndarray | float]:
-        return self._record
+    def record_columns(self, ticks: int) -> dict[str, np.ndarray]:
+        """The record's arrays for ``ticks`` ticks (zeros), kept for :meth:`record`."""
+        na = len(self.robot.actuated_q_indices)
+        self._columns = columns = {
+            "qpos": np.zeros((ticks, self.model.nq)),
+            "wbc_solve_us": np.zeros(ticks),  # the whole-body QP: build, solve, torques
+            "plant_tick_us": np.zeros(ticks),  # QP + physics + measurement
+            "wbc_failed_solves": np.zeros(ticks, dtype=int),  # running count
+            "held_touchdowns": np.zeros(ticks, dtype=int),  # running count of ticks
+            "sole_normal_force": np.zeros((ticks, 2)),  # [N] (left, right)
+            "sole_force": np.zeros((ticks, 2, 3)),  # [N] world
+            "sole_moment_z": np.zeros((ticks, 2)),  # [N m] about each CoP
+            "sole_cop": np.zeros((ticks, 2, 2)),  # [m], NaN where a sole is unloaded
+            "joint_positions": np.zeros((ticks, na)),  # [rad]
+            "joint_torques": np.zeros((ticks, na)),  # [N m] applied (clipped to the limits)
+            "external_force": np.zeros((ticks, 3)),  # [N] f̂, world, last MuJoCo step
+            "wbc_recovering": np.zeros(ticks),  # 1: beyond W, angular momentum free
+        }
+        self._column_rows = tuple(
+            columns[key]
+            for key in (
+                "qpos",
+                "sole_normal_force",
+                "sole_force",
+                "sole_moment_z",
+                "sole_cop",
+                "joint_positions",
+                "joint_torques",
+                "external_force",
+            )
+        )
+        return columns
+
+    def record(self, k: int) -> None:
+        """Row k of the record (:meth:`record_columns`): the tick just stepped."""
+        c = self._columns
+        qpos, normal, force, moment, cop, joints, torques, external = self._column_rows
+        qpos[k] = self.data.qpos
+        c["wbc_solve_us"][k] = self._wbc_us
+        c["plant_tick_us"][k] = self._tick_us
+        c["wbc_failed_solves"][k] = self.stats.failed_solves
+        c["held_touchdowns"][k] = self.stats.held_touchdowns
+        feet = self.contact.feet
+        for i, side in enumerate(("left", "right")):
+            foot = feet[side]
+            force[k, i] = foot.force
+            normal[k, i] = foot.force[2]
+            moment[k, i] = foot.moment_z
+            cop[k, i] = foot.cop if foot.cop is not None else np.nan
+        joints[k] = self.q[self.robot.actuated_q_indices]
+        torques[k] = self._torques
+        external[k] = self.observer.force
+        c["wbc_recovering"][k] = float(self.wbc.recovering)
 
 
 def make_humanoid_plant(setup) -> RecordedHumanoidPlant:
