@@ -146,6 +146,36 @@ def test_push_is_a_pure_force_at_the_com(robot):
     np.testing.assert_allclose(plant.measure().com, com, atol=1e-12)
 
 
+def test_sensors_are_not_evaluated_and_change_nothing(robot):
+    """By default the plant simulates with sensor evaluation off (it reads none): the same run,
+    bit for bit, as with the model's sensors on (a lateral push, 0.3 s), sensordata left at zero
+    where the sensors fill it; the robot's shared model keeps its sensors."""
+    from humanoid_rmpc.sim.humanoid_plant import HumanoidPlantConfig
+
+    assert robot.mj_model.nsensor > 0
+    logs, plants = [], []
+    for sensors in (False, True):
+        plant = HumanoidPlant(robot, HumanoidPlantConfig(sensors=sensors))
+        feet = sole_positions(plant)
+        centre = 0.5 * (feet["left"][:2] + feet["right"][:2])
+        contacts = ContactTargets(standing_foot(feet["left"]), standing_foot(feet["right"]))
+        logs.append(
+            run(
+                plant,
+                0.3,
+                lambda t, c=centre: (c, np.zeros(2), np.zeros(2)),
+                lambda t, c=contacts: c,
+                lambda t: np.array([0.0, 30.0]),
+            )
+        )
+        plants.append(plant)
+    for key in ("com", "cop", "cmd"):
+        assert np.array_equal(logs[0][key], logs[1][key])
+    assert np.array_equal(plants[0].data.qpos, plants[1].data.qpos)
+    assert not plants[0].data.sensordata.any() and plants[1].data.sensordata.any()
+    assert not robot.mj_model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+
+
 # ---- closed-loop behaviour -----------------------------------------------------------------
 
 

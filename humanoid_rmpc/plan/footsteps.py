@@ -89,6 +89,7 @@ class FootstepPlan:
         self._end_list = self._ends.tolist()  # for one time at a time (bisect, no numpy call)
         self._centres = np.array([p.centre for p in self.phases])
         self._transfers = self._transfer_ends()
+        self._stance_feet: dict[tuple[int, str], FootTarget] = {}  # (phase, side): _stance
 
     def _sole(self, pose: FootPose) -> Polytope:
         return sole_polygon(pose, self.foot_length, self.foot_width)
@@ -168,10 +169,22 @@ class FootstepPlan:
                 weight = 1.0
                 if phase.support == "both":
                     weight = self._load_weight(i, side, t)
-                feet[side] = standing_foot([pose.x, pose.y, 0.0], pose.yaw, weight)
+                if weight == 1.0:  # the phase's stance foot, fully loadable: one per phase
+                    feet[side] = self._stance(i, side)
+                else:
+                    feet[side] = standing_foot([pose.x, pose.y, 0.0], pose.yaw, weight)
             else:
                 feet[side] = self._swing(i, pose, t)
         return ContactTargets(left=feet["left"], right=feet["right"])
+
+    def _stance(self, i: int, side: str) -> FootTarget:
+        """The stance foot ``side`` of phase i at full load share (built once; immutable)."""
+        key = (i, side)
+        foot = self._stance_feet.get(key)
+        if foot is None:
+            pose = self.phases[i].feet[side]
+            foot = self._stance_feet[key] = standing_foot([pose.x, pose.y, 0.0], pose.yaw)
+        return foot
 
     def _load_weight(self, i: int, side: str, t: float) -> float:
         """Share of the load ``side`` may take in double support phase i: ramps to 0 before it

@@ -29,7 +29,7 @@ package's files are never edited or copied. Each change, and why:
 - A floor, a light, the simulation options of ``models/hrp2_like`` (1 ms, elliptic cones,
   MuJoCo's Euler integrator where a hinge is damped — it then integrates the joint damping
   implicitly, factoring M + h D as implicitfast does, and takes implicitfast's step bit for bit
-  at ~3 µs less — and implicitfast where none is: without damping Euler's step is explicit,
+  at a little less cost — and implicitfast where none is: without damping Euler's step is explicit,
   ~1e-5 rad/s from implicitfast's in a step in contact on G1) and a ``stand``
   keyframe (computed by :mod:`humanoid_rmpc.robot.stand`; the placeholder written here is
   replaced by the loader).

@@ -24,6 +24,12 @@ A failed QP is counted in :attr:`HumanoidPlant.stats` and the previous torques a
 first failure of a run is logged as a warning, later ones at debug level (the count is in the
 summary).
 
+Sensors. The plant reads its measurements from the MuJoCo state and the contact forces, none
+from the model's sensors, so by default it simulates a copy of the model with sensor evaluation
+off (``mjDSBL_SENSOR``; ``HumanoidPlantConfig.sensors`` keeps it on): the dynamics do not depend
+on sensors (tested: the same run bit for bit), and hrp2_like's accelerometer and ankle
+force/torque sensors made every MuJoCo step run ``mj_rnePostConstraint`` (~2 µs of its ~18 µs).
+
 Blow-up. MuJoCo's blow-up warnings (:mod:`humanoid_rmpc.sim.blow_up`) are checked after every
 MuJoCo step, before the observer and any re-solve: on one the tick stops there (no observer
 update, no QP solved again) and its measurement carries the failure and the time of that step,
@@ -41,6 +47,7 @@ contact slammed it down: tens of mm of CoP error for that tick.
 
 from __future__ import annotations
 
+import copy
 import logging
 from dataclasses import dataclass, field, replace
 
@@ -80,6 +87,7 @@ class HumanoidPlantConfig:
     # 2 N is 2.8 mm of CoP-equivalent v = f/(mω²) on HRP-2, of which the held torques leave a
     # tenth or so unrealised over the ≤ 4 ms left in the tick (measured: ~0.3 mm)
     resolve_force_change: float = 2.0
+    sensors: bool = False  # evaluate the model's sensors (``data.sensordata``) every step
     wbc: WbcConfig = field(default_factory=WbcConfig)
     # Recovery beyond W (``WbcConfig.recovery_angular_momentum_weight``, ``[plant]
     # momentum_recovery``): with momentum_recovery the whole-body QP recovers in a tick whose
@@ -122,6 +130,9 @@ class HumanoidPlant:
         self.robot = robot
         self.config = cfg = config or HumanoidPlantConfig()
         m = robot.mj_model
+        if m.nsensor and not cfg.sensors:  # none is read (module docstring): not evaluated
+            m = copy.deepcopy(m)
+            m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
         self.model = m
         self.data = mujoco.MjData(m)
         self.dt = float(m.opt.timestep)  # [s]
