@@ -147,9 +147,11 @@ def test_push_is_a_pure_force_at_the_com(robot):
 
 
 def test_sensors_are_not_evaluated_and_change_nothing(robot):
-    """By default the plant simulates with sensor evaluation off (it reads none): the same run,
-    bit for bit, as with the model's sensors on (a lateral push, 0.3 s), sensordata left at zero
-    where the sensors fill it; the robot's shared model keeps its sensors."""
+    """By default the plant simulates with sensor evaluation off (it reads none): the same run
+    as with the model's sensors on (a lateral push, 0.3 s) to rounding — two plants in one
+    process differ by rounding anyway (numpy's SIMD sums depend on their arrays' alignment; a
+    change of the dynamics would show as millimetres) —, sensordata left at zero where the
+    sensors fill it; the robot's shared model keeps its sensors."""
     from humanoid_rmpc.sim.humanoid_plant import HumanoidPlantConfig
 
     assert robot.mj_model.nsensor > 0
@@ -169,9 +171,9 @@ def test_sensors_are_not_evaluated_and_change_nothing(robot):
             )
         )
         plants.append(plant)
-    for key in ("com", "cop", "cmd"):
-        assert np.array_equal(logs[0][key], logs[1][key])
-    assert np.array_equal(plants[0].data.qpos, plants[1].data.qpos)
+    for key in ("com", "cop", "cmd"):  # [m]
+        assert np.abs(logs[0][key] - logs[1][key]).max() < 1e-9
+    assert np.abs(plants[0].data.qpos - plants[1].data.qpos).max() < 1e-9
     assert not plants[0].data.sensordata.any() and plants[1].data.sensordata.any()
     assert not robot.mj_model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 
