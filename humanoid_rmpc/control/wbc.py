@@ -244,8 +244,10 @@ class WholeBodyController:
             support = ("right",)
         sqp = self._support = self._support_qp(support)
         ground = 0.0  # [m] mean height of the support soles
-        if support:
-            ground = sum(float(f.position[2]) for f in feet if f.in_contact) / len(support)
+        if left_on and right_on:
+            ground = (float(feet[0].position[2]) + float(feet[1].position[2])) / 2
+        elif support:
+            ground = float(feet[0 if left_on else 1].position[2])
 
         # Dynamics: unactuated rows as equalities, actuated rows inside the torque limits.
         inertia, bias = t.inertia, t.bias

@@ -116,12 +116,12 @@ def normal_forces(
 
 def link_touches(mj_data: mujoco.MjData, robot: RobotModel) -> bool:
     """Whether a robot geom off the feet touches something that is not the robot."""
-    geoms = mj_data.contact.geom[: mj_data.ncon]
-    links = robot.geom_is_link[geoms]  # (ncon, 2)
-    if not links.any():
-        return False
-    robot_side = robot.geom_is_robot[geoms]
-    return bool(np.any(links.any(axis=1) & (robot_side[:, 0] != robot_side[:, 1])))
+    pairs = mj_data.contact.geom[: mj_data.ncon].tolist()  # a few pairs: no numpy per pair
+    links, robot_geoms = robot.link_geom_ids, robot.robot_geom_ids
+    for a, b in pairs:
+        if (a in links or b in links) and ((a in robot_geoms) != (b in robot_geoms)):
+            return True
+    return False
 
 
 def sole_corners(robot: RobotModel, mj_data: mujoco.MjData, side: str) -> np.ndarray:

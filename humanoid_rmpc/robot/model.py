@@ -169,6 +169,7 @@ class RobotModel(JointMap):
             self.geom_role[list(self.sole_geom_ids[side])] = 1 + k
         self.geom_is_link = self.geom_role == 0  # a robot geom off the feet
         self.geom_is_robot = self.geom_role >= 0
+        self.link_geom_ids = frozenset(np.flatnonzero(self.geom_is_link).tolist())
         # (2, nbody): 1 on the bodies of each foot's subtree (SIDES order), to sum per-body
         # quantities (e.g. the contact wrenches ``cfrc_ext``) per foot
         self.root_body_id = self._root_body()
