@@ -1,6 +1,7 @@
 """The full loop side by side with IS-MPC (DIAG-Robotics-Lab/ismpc), interleaved on one core.
 
 Usage: python benchmarks/bench_ismpc.py PATH_TO_ISMPC [--seconds S] [--rounds R]
+                                        [--compare CHECKOUT]
 
 PATH_TO_ISMPC is a checkout of https://github.com/DIAG-Robotics-Lab/ismpc (fetching it is the
 user's step: ``git clone https://github.com/DIAG-Robotics-Lab/ismpc``; its dependencies — numpy,
@@ -14,6 +15,11 @@ alone, setup excluded; and simulated / process CPU time, which a loaded machine 
 of every round, their medians and the ratio of the medians. IS-MPC is
 driven headless by its own controller class (``sim_mujoco.Hrp4Controller``: ``control()`` then
 ``mujoco.mj_step``, as its viewer loop does), its printed timings silenced.
+
+``--compare CHECKOUT`` runs another checkout of this project (its ``humanoid_rmpc`` first on
+``PYTHONPATH``: say, an earlier commit's ``git worktree``) in the same rounds, the three in a
+rotating order; the machine's speed can drift between rounds, so besides the ratio of the medians
+the script prints the median of the per-round ratios.
 """
 
 from __future__ import annotations
@@ -60,8 +66,10 @@ print(json.dumps(out))
 """
 
 
-def measure(driver: str, seconds: float, cwd: Path | None) -> dict:
+def measure(driver: str, seconds: float, cwd: Path | None, path: Path | None = None) -> dict:
     env = dict(os.environ, OMP_NUM_THREADS="1")
+    if path is not None:  # another checkout of this project
+        env["PYTHONPATH"] = str(path)
     out = subprocess.run(
         [sys.executable, "-c", driver, str(seconds)],
         cwd=cwd,
@@ -87,27 +95,54 @@ def main() -> None:
     parser.add_argument("ismpc", type=Path, help="a checkout of DIAG-Robotics-Lab/ismpc")
     parser.add_argument("--seconds", type=float, default=8.0, help="simulated time per run [s]")
     parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--compare", type=Path, help="another checkout of this project, run too")
     args = parser.parse_args()
     if not (args.ismpc / "sim_mujoco.py").is_file():
         parser.error(f"{args.ismpc} is not an ismpc checkout (no sim_mujoco.py)")
-    rows = {"wall": ([], []), "cpu": ([], [])}
+    if args.compare is not None and not (args.compare / "humanoid_rmpc").is_dir():
+        parser.error(f"{args.compare} is not a checkout of this project (no humanoid_rmpc/)")
+    runs = {
+        "humanoid_rmpc": lambda: measure(OURS_DRIVER, args.seconds, None),
+        "ismpc": lambda: measure(ISMPC_DRIVER, args.seconds, args.ismpc),
+    }
+    if args.compare is not None:
+        runs["compared"] = lambda: measure(OURS_DRIVER, args.seconds, Path("/"), args.compare)
+    names = list(runs)
+    rows = {key: {name: [] for name in names} for key in ("wall", "cpu")}
     for k in range(args.rounds):
-        a = measure(OURS_DRIVER, args.seconds, None)
-        b = measure(ISMPC_DRIVER, args.seconds, args.ismpc)
+        got = {}
+        for name in names[k % len(names) :] + names[: k % len(names)]:
+            got[name] = runs[name]()
         for key, field in (("wall", "rtf"), ("cpu", "cpu_rtf")):
-            rows[key][0].append(a[field])
-            rows[key][1].append(b[field])
-        print(
+            for name in names:
+                rows[key][name].append(got[name][field])
+        a, b = got["humanoid_rmpc"], got["ismpc"]
+        line = (
             f"round {k + 1}: humanoid_rmpc walk_forward {a['rtf']:.2f}x real time "
             f"({a['cpu_rtf']:.2f}x of CPU time, completed: {a['ok']}), ismpc {b['rtf']:.2f}x "
-            f"({b['cpu_rtf']:.2f}x, base at {b['base_height']:.2f} m)",
-            flush=True,
+            f"({b['cpu_rtf']:.2f}x, base at {b['base_height']:.2f} m)"
         )
-    for key, (ours, theirs) in rows.items():
-        print(
+        if "compared" in got:
+            c = got["compared"]
+            line += f", compared {c['rtf']:.2f}x ({c['cpu_rtf']:.2f}x, completed: {c['ok']})"
+        print(line, flush=True)
+    for key, table in rows.items():
+        ours, theirs = table["humanoid_rmpc"], table["ismpc"]
+        each = [x / y for x, y in zip(ours, theirs, strict=True)]
+        line = (
             f"median real-time factor ({key} time): humanoid_rmpc {median(ours):.2f}x, "
-            f"ismpc {median(theirs):.2f}x, ratio {median(ours) / median(theirs):.2f}"
+            f"ismpc {median(theirs):.2f}x, ratio {median(ours) / median(theirs):.2f} "
+            f"(per round {median(each):.2f})"
         )
+        if "compared" in table:
+            other = table["compared"]
+            vs = [x / y for x, y in zip(ours, other, strict=True)]
+            line += (
+                f"; compared {median(other):.2f}x (ratio to ismpc "
+                f"{median(other) / median(theirs):.2f}), humanoid_rmpc / compared "
+                f"{median(ours) / median(other):.3f} (per round {median(vs):.3f})"
+            )
+        print(line)
 
 
 if __name__ == "__main__":
