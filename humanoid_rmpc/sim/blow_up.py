@@ -42,25 +42,31 @@ class BlowUpWatch:
 
     def __init__(self, data: mujoco.MjData) -> None:
         mujoco.set_mju_user_warning(_mujoco_warning)
-        self._warnings = [(w, data.warning[int(w)]) for w in BLOW_UP_WARNINGS]
-        self._counts = [0] * len(self._warnings)
+        self._kinds = [int(w) for w in BLOW_UP_WARNINGS]
+        self._stats = data.warning
+        self._numbers = data.warning.number  # a live view of every warning's counter
+        self._seen = self._numbers.tolist()
         self.failure: str | None = None
         self.reset()
 
     def reset(self) -> None:
         """Forget past warnings (after ``mj_resetData`` or a new initial state)."""
         self.failure = None
-        self._counts = [stat.number for _, stat in self._warnings]
+        self._seen = self._numbers.tolist()
 
     def check(self, t: float) -> bool:
         """Whether the MuJoCo step that ended at time t [s] raised a blow-up warning (which sets
         :attr:`failure`)."""
-        for k, (kind, stat) in enumerate(self._warnings):
-            if stat.number != self._counts[k]:
-                self._counts[k] = stat.number
-                what = f"{BLOW_UP_WARNINGS[kind]} at dof {stat.lastinfo}"
-                if kind in RESETTING:
+        numbers = self._numbers.tolist()  # one call a step: the counters, then compare lists
+        if numbers == self._seen:
+            return False
+        seen, self._seen = self._seen, numbers
+        for kind in self._kinds:
+            if numbers[kind] != seen[kind]:
+                warning = mujoco.mjtWarning(kind)
+                what = f"{BLOW_UP_WARNINGS[warning]} at dof {self._stats[kind].lastinfo}"
+                if warning in RESETTING:
                     what += "; MuJoCo reset the state"
                 self.failure = f"simulation blew up at t = {t:.3f} s (MuJoCo: {what})"
                 return True
-        return False
+        return False  # a warning that is not a blow-up (e.g. a model check)
