@@ -9,7 +9,9 @@ Usage (instructions of the whole process, imports and setup included):
 the loop's own count for the simulated time between them. Wall-clock timings on a shared
 machine vary with its load; these counts do not, so they give before/after ratios of the same
 code paths (the instruction mix of compiled solvers and of the interpreter differ, so a ratio
-of counts is not a ratio of times).
+of counts is not a ratio of times). valgrind 3.19 cannot run MuJoCo 4.2's ``libmujoco`` (an AVX
+instruction in ``mj_collision``): the process dies with SIGILL at the first step and valgrind
+still prints a count, so check that the script printed its result line.
 """
 
 from __future__ import annotations
