@@ -10,9 +10,10 @@ on the same Python stack (MuJoCo, Pinocchio, ProxSuite): IS-MPC's HRP-4 walks it
 plan with MuJoCo at its model's 10 ms step, one MPC and one inverse-dynamics QP per step; this
 project's `walk_forward` runs MuJoCo at 1 kHz, the whole-body QP every τ = 5 ms and RCL-MPC every
 T = 0.1 s. Each round runs both for S simulated seconds (default 8), each in a fresh process, one
-after the other, and the script prints the real-time factors (simulated / wall time of the loop
-alone, setup excluded; and simulated / process CPU time, which a loaded machine inflates less)
-of every round, their medians and the ratio of the medians. IS-MPC is
+after the other (which one first alternates from round to round), and the script prints the
+real-time factors (simulated / wall time of the loop alone, setup excluded; and simulated /
+process CPU time, which a loaded machine inflates less) of every round, their medians and the
+ratio of the medians. IS-MPC is
 driven headless by its own controller class (``sim_mujoco.Hrp4Controller``: ``control()`` then
 ``mujoco.mj_step``, as its viewer loop does), its printed timings silenced.
 
@@ -106,6 +107,8 @@ def main() -> None:
         "ismpc": lambda: measure(ISMPC_DRIVER, args.seconds, args.ismpc),
     }
     if args.compare is not None:
+        # from "/": ``python -c`` puts the working directory first on sys.path, where a checkout
+        # of this project would shadow the one on PYTHONPATH
         runs["compared"] = lambda: measure(OURS_DRIVER, args.seconds, Path("/"), args.compare)
     names = list(runs)
     rows = {key: {name: [] for name in names} for key in ("wall", "cpu")}

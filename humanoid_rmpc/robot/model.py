@@ -162,14 +162,8 @@ class RobotModel(JointMap):
         self.robot_geom_ids = frozenset(
             g for g in range(m.ngeom) if self._in_subtree(int(m.geom_bodyid[g]), self._root_body())
         )
-        # per geom: -1 not the robot's, 0 a robot geom off the feet, 1 + k the foot SIDES[k]
-        self.geom_role = np.full(m.ngeom, -1, dtype=int)
-        self.geom_role[list(self.robot_geom_ids)] = 0
-        for k, side in enumerate(SIDES):
-            self.geom_role[list(self.sole_geom_ids[side])] = 1 + k
-        self.geom_is_link = self.geom_role == 0  # a robot geom off the feet
-        self.geom_is_robot = self.geom_role >= 0
-        self.link_geom_ids = frozenset(np.flatnonzero(self.geom_is_link).tolist())
+        # the robot's geoms off the feet (a contact of one with the world is a fall)
+        self.link_geom_ids = self.robot_geom_ids - frozenset(self._foot_geom_side)
         # (2, nbody): 1 on the bodies of each foot's subtree (SIDES order), to sum per-body
         # quantities (e.g. the contact wrenches ``cfrc_ext``) per foot
         self.root_body_id = self._root_body()

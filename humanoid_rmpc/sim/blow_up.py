@@ -45,7 +45,6 @@ class BlowUpWatch:
         self._kinds = [int(w) for w in BLOW_UP_WARNINGS]
         self._stats = data.warning
         self._numbers = data.warning.number  # a live view of every warning's counter
-        self._seen = self._numbers.tolist()
         self.failure: str | None = None
         self.reset()
 

@@ -54,7 +54,7 @@ class RecordedHumanoidPlant(HumanoidPlant):
     def record_columns(self, ticks: int) -> dict[str, np.ndarray]:
         """The record's arrays for ``ticks`` ticks (zeros), kept for :meth:`record`."""
         na = len(self.robot.actuated_q_indices)
-        self._columns = columns = {
+        columns = {
             "qpos": np.zeros((ticks, self.model.nq)),
             "wbc_solve_us": np.zeros(ticks),  # the whole-body QP: build, solve, torques
             "plant_tick_us": np.zeros(ticks),  # QP + physics + measurement
@@ -69,30 +69,31 @@ class RecordedHumanoidPlant(HumanoidPlant):
             "external_force": np.zeros((ticks, 3)),  # [N] f̂, world, last MuJoCo step
             "wbc_recovering": np.zeros(ticks),  # 1: beyond W, angular momentum free
         }
-        self._column_rows = tuple(
-            columns[key]
-            for key in (
-                "qpos",
-                "sole_normal_force",
-                "sole_force",
-                "sole_moment_z",
-                "sole_cop",
-                "joint_positions",
-                "joint_torques",
-                "external_force",
-            )
-        )
+        self._column_rows = tuple(columns.values())  # record's order: the dict's
         return columns
 
     def record(self, k: int) -> None:
         """Row k of the record (:meth:`record_columns`): the tick just stepped."""
-        c = self._columns
-        qpos, normal, force, moment, cop, joints, torques, external = self._column_rows
+        (
+            qpos,
+            wbc_us,
+            tick_us,
+            failed,
+            held,
+            normal,
+            force,
+            moment,
+            cop,
+            joints,
+            torques,
+            external,
+            recovering,
+        ) = self._column_rows
         qpos[k] = self.data.qpos
-        c["wbc_solve_us"][k] = self._wbc_us
-        c["plant_tick_us"][k] = self._tick_us
-        c["wbc_failed_solves"][k] = self.stats.failed_solves
-        c["held_touchdowns"][k] = self.stats.held_touchdowns
+        wbc_us[k] = self._wbc_us
+        tick_us[k] = self._tick_us
+        failed[k] = self.stats.failed_solves
+        held[k] = self.stats.held_touchdowns
         feet = self.contact.feet
         for i, side in enumerate(("left", "right")):
             foot = feet[side]
@@ -103,7 +104,7 @@ class RecordedHumanoidPlant(HumanoidPlant):
         joints[k] = self.q[self.robot.actuated_q_indices]
         torques[k] = self._torques
         external[k] = self.observer.force
-        c["wbc_recovering"][k] = float(self.wbc.recovering)
+        recovering[k] = float(self.wbc.recovering)
 
 
 def make_humanoid_plant(setup) -> RecordedHumanoidPlant:
