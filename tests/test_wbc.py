@@ -372,7 +372,7 @@ def test_each_support_has_its_own_qp_without_the_swing_wrench(robot):
     wbc.compute(feet["left"][:2], COM_HEIGHT, OMEGA, both)
     double = wbc.qp
     n, n_eq, n_in = double.H.shape[0], double.A.shape[0], double.C.shape[0]
-    assert (n, n_eq, n_in) == (robot.nv + 12, 18, 2 * CONE_ROWS + 2 * (robot.nv - 6))
+    assert (n, n_eq, n_in) == (robot.nv + 12, 18, 2 * CONE_ROWS + (robot.nv - 6))
     swing = FootTarget(feet["right"], np.zeros(3), np.zeros(3), 0.0, 0.0, 0.0, False, 0.0)
     single = ContactTargets(standing_foot(feet["left"]), swing)
     sol = wbc.compute(feet["left"][:2], COM_HEIGHT, OMEGA, single)
@@ -386,6 +386,39 @@ def test_each_support_has_its_own_qp_without_the_swing_wrench(robot):
     check_kkt(wbc.qp, np.concatenate([sol.joint_accelerations, sol.wrenches[0] / WRENCH_SCALE]))
     wbc.compute(feet["left"][:2], COM_HEIGHT, OMEGA, both)
     assert wbc.qp is double  # built once per support, then refilled in place
+
+
+def test_an_active_torque_limit_solves_the_qp_with_the_torque_rows(robot):
+    """The tick's QP leaves the torque rows out and checks its torques against them. Within the
+    limits its solution is the whole QP's (KKT of the QP without them, and the torque rows
+    satisfied: a relaxation's optimum that is feasible). With the hip-pitch limits set below
+    what a perturbed state asks of them, the check fails and the whole QP is solved: its KKT
+    conditions hold with the torque rows in it, every constraint holds on the model terms, and
+    the limits are active."""
+    q, v = perturbed_state(robot, 11)
+    free = make_wbc(robot)
+    free.update(q, v)
+    contacts = double_support(free)
+    cop = 0.5 * (sole_positions(free)["left"][:2] + sole_positions(free)["right"][:2])
+    sol = free.compute(cop, COM_HEIGHT, OMEGA, contacts)
+    assert free._support.full_solves == 0 and free._support.full is None
+    check_solution(free, sol, contacts)
+    tau = sol.joint_torques
+    hips = np.array(["hip" in name and "pitch" in name for name in robot.joint_names])
+    assert hips.sum() == 2 and np.all(np.abs(tau[hips]) > 1.0)  # [N·m] what they carry
+    limits = robot.torque_limits.copy()
+    limits[hips] = 0.5 * np.abs(tau[hips])
+    tight = make_wbc(robot, torque_limits=limits)
+    tight.update(q, v)
+    sol = tight.compute(cop, COM_HEIGHT, OMEGA, contacts)
+    sqp = tight._support
+    assert sqp.full_solves == 1
+    x = np.concatenate([sol.joint_accelerations, sol.wrenches.ravel() / WRENCH_SCALE])
+    check_kkt(sqp.full, x)
+    check_solution(tight, sol, contacts)
+    assert np.all(np.abs(np.abs(sol.joint_torques[hips]) - limits[hips]) < 1e-5)
+    # the solution is not the one without the limits: they cost the tasks something
+    assert np.max(np.abs(sol.joint_torques - tau)) > 1.0
 
 
 def test_recovering_lets_the_angular_momentum_take_what_the_sole_cannot(robot):

@@ -199,6 +199,7 @@ class WholeBodyController:
         self.torques = np.zeros(self.na)
         self._in_contact = np.zeros(2, dtype=bool)
         self.retries = 0  # failed solves redone from scratch, every support's QP together
+        self.torque_limited = 0  # solves whose torque rows were active (the whole QP solved)
 
     @property
     def in_contact(self) -> np.ndarray:
@@ -383,28 +384,27 @@ class WholeBodyController:
         if solved is not None and solved is not sqp:  # a new support: start from the last one
             initial = sqp.initial_guess(self.nv, solved, solved.x)
         self._solved = None
-        qp, retries = sqp.qp, sqp.qp.retries
+        retries, limited = sqp.retries, sqp.full_solves
         try:
-            x = qp.solve(initial) if initial is not None else qp.solve()
+            sqp.solve(initial)
         finally:
-            self.retries += qp.retries - retries  # failed solves redone from scratch, all QPs
-        sqp.x[:] = x
+            self.retries += sqp.retries - retries  # failed solves redone from scratch, all QPs
+            self.torque_limited += sqp.full_solves - limited
         self._solved = sqp
         return self.solution()
 
     def solution(self) -> WbcSolution:
         """The last solve's accelerations, wrenches and the torques of the actuated rows."""
         sqp = self._support
-        x = sqp.qp.solution
+        x = sqp.x
         nv = self.nv
         wrenches = np.zeros((2, WRENCH))
         for blocks in sqp.contacts:
             np.multiply(x[blocks.variables], WRENCH_SCALE, out=wrenches[SIDES.index(blocks.side)])
-        # τ = M_a q̈ + h_a − Σ J_a,kᵀ λ_k: the torque rows of C applied to x, plus h_a
+        # τ = M_a q̈ + h_a − Σ J_a,kᵀ λ_k: the torque rows applied to x (by the solve), plus h_a
         tau = self.torques
-        np.matmul(sqp.torque_rows, x, out=tau)
-        tau += self.terms.bias[6:]
-        return WbcSolution(x[:nv].copy(), wrenches, tau.copy(), sqp.qp.iterations)
+        np.add(sqp.joint_torques, self.terms.bias[6:], out=tau)
+        return WbcSolution(x[:nv].copy(), wrenches, tau.copy(), sqp.iterations)
 
     def compute(
         self,

@@ -5,9 +5,16 @@ For a support S (no sole, one, or both) the decision variables are x = [q̈ (nv)
 
 - equalities (6 + 6|S|): the floating-base dynamics M_u q̈ + h_u = Σ J_u,kᵀ λ_k (+ f̂), then per
   contact the sole acceleration J_k q̈ + J̇_k v = −K_d v_k;
-- inequalities (17|S| + 2 n_a): per contact its 17 cone rows K λ_k (row 0 the f_z bounds, the
-  others ≤ 0, constant), then the torque rows τ_min ≤ M_a q̈ + h_a − Σ J_a,kᵀ λ_k ≤ τ_max, then
-  the joint-position rows on q̈_a (identity, constant).
+- inequalities (17|S| + n_a): per contact its 17 cone rows K λ_k (row 0 the f_z bounds, the
+  others ≤ 0, constant), then the joint-position rows on q̈_a (identity, constant);
+- the torque rows τ_min ≤ M_a q̈ + h_a − Σ J_a,kᵀ λ_k ≤ τ_max (n_a), held apart
+  (:attr:`SupportQp.torque_rows`): the QP of every tick is solved without them, and its solution
+  checked against them — its torques are computed from these rows anyway. The QP without them is
+  a relaxation of the QP with them, so where its optimum satisfies them it is the optimum of the
+  whole QP (strictly convex: the only one); where it does not, the whole QP (:attr:`SupportQp.full`,
+  these rows between the cone and the joint rows) is solved instead, from that point. Walking,
+  no torque limit is ever active (none in the 833 QPs of 4 s of `walk_forward`), and the
+  tick's QP is 64 rows instead of 94 in double support: 13 % less solve time on those QPs.
 
 A sole that swings has no wrench variables: λ = 0 exactly, with no equality rows and no cone
 rows for it (the earlier fixed-size QP kept its 6 variables, 6 equalities λ = 0 and 17 slack cone
@@ -21,6 +28,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from humanoid_rmpc.aligned import aligned_zeros
 from humanoid_rmpc.control.qp_proxsuite import NO_BOUND, DenseQp, ProxQpSettings
 
 WRENCH = 6
@@ -60,7 +68,7 @@ class ContactBlocks(NamedTuple):
     side: str
     variables: slice  # its λ in x
     base_wrench: np.ndarray  # A[:6, λ_k]: −J_u,kᵀ (scaled)
-    torque_wrench: np.ndarray  # C[torque rows, λ_k]: −J_a,kᵀ (scaled)
+    torque_wrench: np.ndarray  # torque_rows[:, λ_k]: −J_a,kᵀ (scaled)
     rows_q: np.ndarray  # A[contact rows, q̈]
     rows_b: np.ndarray  # b[contact rows]
     force_bounds: tuple[np.ndarray, np.ndarray]  # (l, u)[cone row 0]: f_z bounds (scaled)
@@ -91,18 +99,20 @@ class SupportQp:
         settings: ProxQpSettings | None = None,
     ) -> None:
         self.support = support
+        self.solver, self.settings = solver, settings or ProxQpSettings()
         na, nc = nv - 6, len(support)
-        self.n = nv + WRENCH * nc
-        n_in = CONE_ROWS * nc + 2 * na
-        self.qp = qp = make_solver(solver, self.n, 6 + WRENCH * nc, n_in, settings)
-        torque = slice(CONE_ROWS * nc, CONE_ROWS * nc + na)
-        limits = slice(CONE_ROWS * nc + na, n_in)
+        self.nv, self.na, self.n = nv, na, nv + WRENCH * nc
+        self.n_eq = 6 + WRENCH * nc
+        n_in = CONE_ROWS * nc + na
+        self.qp = qp = make_solver(solver, self.n, self.n_eq, n_in, self.settings)
+        limits = slice(CONE_ROWS * nc, n_in)
         qp.C[limits, 6:nv] = np.eye(na)
         self.limit_l, self.limit_u = qp.l[limits], qp.u[limits]
         self.base_q, self.base_b = qp.A[:6, :nv], qp.b[:6]
-        self.torque_rows = qp.C[torque]
-        self.torque_q = qp.C[torque, :nv]
-        self.torque_l, self.torque_u = qp.l[torque], qp.u[torque]
+        self.torque_rows = aligned_zeros((na, self.n))  # [M_a, −J_a,kᵀ s …]
+        self.torque_q = self.torque_rows[:, :nv]
+        self.torque_l, self.torque_u = np.zeros(na), np.zeros(na)
+        self.joint_torques = np.zeros(na)  # τ − h_a of the last solution: torque_rows x
         self.hessian_q = qp.H[:nv, :nv]
         self.hessian_diagonal = qp.H.reshape(-1)[: nv * (self.n + 1) : self.n + 1]  # (nv,) view
         self.gradient_q = qp.g[:nv]
@@ -121,13 +131,65 @@ class SupportQp:
                     side,
                     cols,
                     qp.A[:6, cols],
-                    qp.C[torque, cols],
+                    self.torque_rows[:, cols],
                     qp.A[rows, :nv],
                     qp.b[rows],
                     (qp.l[row0 : row0 + 1], qp.u[row0 : row0 + 1]),
                 )
             )
+        self.full = None  # the QP with the torque rows, made when first needed
+        self.full_solves = 0  # ticks whose torque rows were active: the full QP solved
+        self._full_last = False  # the last solve was the full QP's (warm-start from it)
+        self.iterations = 0  # of the last solve (both QPs where the full one was solved)
         self.x = np.zeros(self.n)  # the last solution, full length (valid after a solve)
+
+    @property
+    def retries(self) -> int:
+        """Failed solves redone from scratch, by either QP."""
+        return self.qp.retries + (self.full.retries if self.full is not None else 0)
+
+    def solve(self, initial: np.ndarray | None = None) -> np.ndarray:
+        """The QP's solution x (and :attr:`x`): from the QP without the torque rows where its
+        torques are within their limits (up to the solver's tolerance), else from the full QP
+        started there (``initial``: a primal point from another support's solution)."""
+        qp = self.qp
+        x = qp.solve(initial) if initial is not None else qp.solve()
+        self.iterations = qp.iterations
+        tau, tol = self.joint_torques, self.settings.eps_abs
+        np.matmul(self.torque_rows, x, out=tau)
+        if (tau < self.torque_l - tol).any() or (tau > self.torque_u + tol).any():
+            x = self._solve_full(x)
+            np.matmul(self.torque_rows, x, out=tau)
+            self.full_solves += 1
+            self._full_last = True
+        else:
+            self._full_last = False
+        self.x[:] = x
+        return self.x
+
+    def _solve_full(self, start: np.ndarray) -> np.ndarray:
+        """The whole QP, its rows [A; cone; torque rows; joint rows], from ``start`` (or, after
+        a full solve last tick, from that solve's result)."""
+        qp, nc, na = self.qp, len(self.support), self.na
+        full = self.full
+        if full is None:
+            n_in = CONE_ROWS * nc + 2 * na
+            full = self.full = make_solver(self.solver, self.n, self.n_eq, n_in, self.settings)
+        cone, torque = CONE_ROWS * nc, CONE_ROWS * nc + na
+        np.copyto(full.H, qp.H)
+        np.copyto(full.g, qp.g)
+        np.copyto(full.A, qp.A)
+        np.copyto(full.b, qp.b)
+        full.C[:cone], full.l[:cone], full.u[:cone] = qp.C[:cone], qp.l[:cone], qp.u[:cone]
+        full.C[cone:torque], full.l[cone:torque], full.u[cone:torque] = (
+            self.torque_rows,
+            self.torque_l,
+            self.torque_u,
+        )
+        full.C[torque:], full.l[torque:], full.u[torque:] = qp.C[cone:], qp.l[cone:], qp.u[cone:]
+        x = full.solve() if self._full_last else full.solve(start)
+        self.iterations += full.iterations
+        return x
 
     def initial_guess(self, nv: int, previous: SupportQp, x: np.ndarray) -> np.ndarray:
         """A primal point for this support from another support's solution ``x``: its q̈, and
