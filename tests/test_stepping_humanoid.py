@@ -40,13 +40,13 @@ def _soles(log) -> dict[str, np.ndarray]:
     return {side: np.array(v) for side, v in out.items()}
 
 
-def _saved(name: str, losing: list[list[str]], duration: float = 6.0):
+def _saved(name: str, losing: list[list[str]], duration: float = 6.0, overrides=()):
     """The first ``duration`` s of ``name``: it falls with each of the ``losing`` override lists,
-    and as shipped walks on with exit code 0, the measured CoP in the support polygon at every
-    tick; returns that run."""
-    for overrides in losing:
-        assert api.simulate(api.load(name, overrides, duration=duration)).summary["fell"]
-    run = api.simulate(api.load(name, duration=duration))
+    and as shipped (with ``overrides``) walks on with exit code 0, the measured CoP in the
+    support polygon at every tick; returns that run."""
+    for lost in losing:
+        assert api.simulate(api.load(name, [*overrides, *lost], duration=duration)).summary["fell"]
+    run = api.simulate(api.load(name, list(overrides), duration=duration))
     assert run.exit_code == 0, run.summary["stop_reason"]
     assert run.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
     return run
@@ -57,8 +57,16 @@ def test_full_body_recovery_step_beyond_w():
     With fixed footsteps the robot falls; with adaptation the right foot's touchdown comes
     sooner and farther out, the whole-body QP follows the re-planned swing, the sole lands
     where the adapted plan says, and the walk goes on with the measured CoP in the support
-    polygon at every tick."""
-    run = _saved("walk_push_stepping", [["plan.adapt.enabled=false"]])
+    polygon at every tick. The angular momentum recovers only in the adapted periods
+    (``adapted``), so that the step is what saves it; with the default (``tube``, recovering
+    from the tick after the push starts) the robot walks on too, but the right sole meets the
+    floor ~0.1 s before its retimed touchdown (the CoP then outside the planned single support,
+    inside the soles on the ground: exit code 1)."""
+    adapted = ["plant.momentum_recovery=adapted"]
+    run = _saved("walk_push_stepping", [["plan.adapt.enabled=false"]], overrides=adapted)
+    tube = api.simulate(api.load("walk_push_stepping", duration=6.0))
+    assert tube.summary["stop_reason"] == "completed" and not tube.summary["fell"]
+    assert tube.summary["adaptation"]["max_landing_shift_m"] > 0.05
     adaptation = run.summary["adaptation"]
     assert adaptation["steps_decided"] >= 1 and adaptation["max_landing_shift_m"] > 0.05
     plan = run.result.setup.plan
@@ -129,14 +137,21 @@ def test_full_body_double_support_held_after_a_push_towards_the_next_stance_foot
     assert plan.phases[i].end <= planned.phases[i].end + hold_max + 1e-9
 
 
-def test_full_body_within_w_momentum_recovery_changes_nothing():
-    """walk_forward's first 3 s (random pushes in W): the force estimate never lies beyond W and
-    no period leaves the planned footsteps, so the whole-body QP never recovers and the run is
-    the run without momentum recovery, to the round-off two full-body runs differ by (with the
-    earliest recovery, on the force estimate: ``push``)."""
-    on = api.simulate(api.load("walk_forward", ["plant.momentum_recovery=push"], duration=3.0))
+@pytest.mark.parametrize(
+    "overrides",
+    [["plant.momentum_recovery=push"], ["plant.momentum_recovery=tube", "plan.adapt.enabled=true"]],
+    ids=["push", "tube"],
+)
+def test_full_body_within_w_momentum_recovery_changes_nothing(overrides):
+    """walk_forward's first 3 s (random pushes in W): the force estimate never lies beyond W,
+    the tracking error never leaves the tube and no period leaves the planned footsteps, so the
+    whole-body QP never recovers and the run is the run without momentum recovery, to the
+    round-off two full-body runs differ by (with the earliest recoveries: on the force estimate,
+    ``push``, and on the tube's gauge with footstep adaptation on, ``tube``)."""
+    on = api.simulate(api.load("walk_forward", overrides, duration=3.0))
     off = api.simulate(api.load("walk_forward", ["plant.momentum_recovery=off"], duration=3.0))
     assert np.abs(on.log["push"]).max() > 25.0
+    assert on.log["tube_gauge"].max() > 0.9  # the pushes take the error to the tube's edge
     assert not on.log["wbc_recovering"].any() and on.summary["wbc_recovery_s"] == 0.0
     for key in ("com", "cop", "qpos"):
         np.testing.assert_allclose(on.log[key], off.log[key], rtol=0, atol=1e-9, err_msg=key)
@@ -146,10 +161,11 @@ def test_full_body_angular_momentum_takes_a_push_no_stepping_survives():
     """walk_push_momentum: 150 N for 0.2 s to the left early in the left single support, a push
     no stepping of the LIPM survives (tests/test_push_viability.py has the bound). Fixed
     footsteps fall, and so does adaptation with the whole-body QP's momentum recovery off, or
-    on only from the first period whose planned footsteps are infeasible (the default); with
+    on only from the first period whose planned footsteps are infeasible (``adapted``); with
     the recovery from the tick the force estimate leaves W (the file's ``push``) the robot walks
     on, the measured CoP in the support polygon at every tick, and the QP is back on its
-    nominal weights within 1 s of the push's end."""
+    nominal weights within 1 s of the push's end. So it does with the recovery from the tick the
+    tracking error leaves the tube (``tube``, the default), recovering through the push."""
     run = _saved(
         "walk_push_momentum",
         [
@@ -158,6 +174,14 @@ def test_full_body_angular_momentum_takes_a_push_no_stepping_survives():
             ["plant.momentum_recovery=adapted"],
         ],
     )
+    tube = api.simulate(
+        api.load("walk_push_momentum", ["plant.momentum_recovery=tube"], duration=6.0)
+    )
+    assert tube.exit_code == 0, tube.summary["stop_reason"]
+    assert tube.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
+    start = tube.scenario.disturbances[0].start
+    t, on = tube.log["time"], tube.log["wbc_recovering"] > 0
+    assert not on[t < start].any() and on[(t > start + 0.006) & (t < start + 0.2)].all()
     t, recovering = run.log["time"], run.log["wbc_recovering"] > 0
     start = run.scenario.disturbances[0].start
     assert not recovering[t < start].any()

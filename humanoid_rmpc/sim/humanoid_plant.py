@@ -54,7 +54,6 @@ from dataclasses import dataclass, field, replace
 import mujoco
 import numpy as np
 
-from humanoid_rmpc.control.force_prediction import ForcePrediction
 from humanoid_rmpc.control.wbc import WbcConfig, WbcSolution, WholeBodyController
 from humanoid_rmpc.control.wbc_tasks import RobotTerms, find_frame
 from humanoid_rmpc.errors import ScenarioError, SolverError
@@ -65,6 +64,7 @@ from humanoid_rmpc.robot.model import RobotModel
 from humanoid_rmpc.robot.state import StateExchange
 from humanoid_rmpc.sim.blow_up import BlowUpWatch
 from humanoid_rmpc.sim.plant import Measurement, TickCommand
+from humanoid_rmpc.sim.recovery import RecoveryTrigger
 
 log = logging.getLogger(__name__)
 
@@ -89,18 +89,6 @@ class HumanoidPlantConfig:
     resolve_force_change: float = 2.0
     sensors: bool = False  # evaluate the model's sensors (``data.sensordata``) every step
     wbc: WbcConfig = field(default_factory=WbcConfig)
-    # Recovery beyond W (``WbcConfig.recovery_angular_momentum_weight``, ``[plant]
-    # momentum_recovery``): with momentum_recovery the whole-body QP recovers in a tick whose
-    # command says the MPC left the planned footsteps (``TickCommand.beyond_w``); with a
-    # push_bound (W and the robot's mass and ω) also, on one sole, in a tick whose external-force
-    # estimate lies beyond W by more than recovery_force: 5 N, 14 % of the paper's 35.6 N (the
-    # estimates of pushes inside W stayed inside W on walk_forward, where they reach W's
-    # corners). On both soles the CoP has the hull of the soles, and recovering there on the
-    # force alone left standing runs with a tick or two of no sole loaded (README: the variants
-    # measured).
-    momentum_recovery: bool = False
-    push_bound: ForcePrediction | None = None
-    recovery_force: float = 5.0  # [N]
 
 
 @dataclass
@@ -178,6 +166,9 @@ class HumanoidPlant:
         self._push_point = self.data.subtree_com[self._root_body]
         self._fell = False
         self.blow_up = BlowUpWatch(self.data)  # .failure: what MuJoCo reported, if it blew up
+        # when the whole-body QP recovers with its angular momentum, beyond W (``[plant]
+        # momentum_recovery``, :mod:`humanoid_rmpc.sim.recovery`); None: never
+        self.recovery: RecoveryTrigger | None = None
         self.reset(robot.stand_qpos if initial_qpos is None else initial_qpos)
 
     # ---- state -------------------------------------------------------------------------------
@@ -326,18 +317,12 @@ class HumanoidPlant:
         retries = self.wbc.retries
         contacts = self._held_touchdowns(command.contacts)
         self.wbc.external_force[:] = self.observer.force
-        cfg, bound = self.config, self.config.push_bound
-        self.wbc.recovering = (
-            cfg.momentum_recovery
-            and (
-                command.beyond_w
-                or (
-                    bound is not None
-                    and contacts.left.in_contact != contacts.right.in_contact  # on one sole
-                    and bound.beyond(self.observer.force[:2]) > cfg.recovery_force
-                )
-            )
-        )
+        recovery = self.recovery
+        if recovery is not None:
+            m = self._measurement
+            force = self.observer.force
+            start = self.stats.ticks * self.substeps * self.dt  # [s] of the tick (mid-tick too)
+            self.wbc.recovering = recovery(start, command, contacts, force, m.com, m.com_velocity)
         try:
             sol = self.wbc.compute(command.cop, command.com_height, command.omega, contacts, hold)
         except SolverError as err:

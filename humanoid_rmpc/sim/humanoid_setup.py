@@ -22,6 +22,7 @@ from humanoid_rmpc.plan.contacts import ContactTargets, standing_foot
 from humanoid_rmpc.robot.loading import load_robot
 from humanoid_rmpc.sim.humanoid_plant import HumanoidPlant, HumanoidPlantConfig
 from humanoid_rmpc.sim.plant import Measurement, TickCommand
+from humanoid_rmpc.sim.recovery import RecoveryTrigger
 
 FOOT_TOLERANCE = 1e-3  # [m]
 
@@ -139,15 +140,15 @@ def make_humanoid_plant(setup) -> RecordedHumanoidPlant:
         torso_frame=desc.torso_frame,
         leg_joint_words=desc.leg_joint_words,
         wbc=WbcConfig(friction=s.plant.friction),
-        momentum_recovery=s.plant.momentum_recovery != "off",
-        push_bound=(
-            ForcePrediction(setup.margins.W, s.robot.mass, setup.omega)
-            if s.plant.momentum_recovery == "push"
-            else None
-        ),
     )
     plant = RecordedHumanoidPlant(robot, config)
     settle(plant, setup, s.plant.settle)
+    plant.recovery = RecoveryTrigger(  # from the run's start: settling never recovers
+        s.plant.momentum_recovery,
+        push_bound=ForcePrediction(setup.margins.W, s.robot.mass, setup.omega),
+        tube=setup.margins if s.plan.adapt.enabled else None,
+        period=s.timing.mpc_period,
+    )
     return plant
 
 

@@ -10,7 +10,7 @@ from humanoid_rmpc.scenario.fields import Table
 from humanoid_rmpc.scenario.spec import Section, boolean, choice, integer, number
 
 PLANTS = ("lipm", "humanoid")
-RECOVERIES = ("adapted", "push", "off")
+RECOVERIES = ("adapted", "push", "off", "tube")
 
 
 @dataclass(frozen=True)
@@ -56,14 +56,15 @@ class PlantParams:
     momentum_recovery: str = choice(
         "momentum_recovery",
         RECOVERIES,
-        "adapted",
+        "tube",
         meaning="full body, beyond W: the whole-body QP prices the horizontal rate of change of "
         "angular momentum low (1 instead of 100 on (N·m)²), so that the CoM follows the LIPM "
         "and the angular momentum takes what the sole cannot (the hip strategy) — adapted: in "
-        "the periods in which footstep adaptation leaves the planned footsteps' QP; push: also, "
-        "on one sole, from the tick the momentum observer's force estimate lies more than 5 N "
-        "beyond W (sooner, and measured worse on faster gaits: README); off: never. Within W "
-        "nothing changes",
+        "the periods in which footstep adaptation leaves the planned footsteps' QP; tube: also, "
+        "with footstep adaptation on, from the tick the tracking error leaves the tube Z (its "
+        "gauge above 1.05: the disturbance has left W); push: also, on one sole, from the tick "
+        "the momentum observer's force estimate lies more than 5 N beyond W (measured worse on "
+        "faster gaits: README); off: never. Within W nothing changes",
     )
     model_error: bool = boolean(
         "model_error",
