@@ -21,6 +21,9 @@ def setup():
     return build_setup(api.load("walk_push_stepping", plant="lipm"))
 
 
+LIFTED = FootTarget(np.zeros(3), np.zeros(3), np.zeros(3), 0.0, 0.0, 0.0, False, 0.0)
+
+
 def command(beyond_w: bool = False) -> TickCommand:
     foot = standing_foot(np.zeros(3))
     return TickCommand(
@@ -48,20 +51,22 @@ def trigger(setup, mode: str) -> RecoveryTrigger:
 
 
 def test_tube_recovers_outside_the_tube_for_at_least_a_period(setup):
-    """Inside the tube or on its edge (gauge ≤ 1.05): nominal; beyond: recovering, and for one
-    MPC period after the last tick outside (a period's reference reset puts the error back on
-    the edge while the push goes on)."""
+    """On one sole, inside the tube or on its edge (gauge ≤ 1.05): nominal; beyond: recovering,
+    and for one MPC period after the last tick outside (a period's reference reset puts the
+    error back on the edge while the push goes on). On both soles the gauge alone does not."""
     r = trigger(setup, "tube")
     c, zero = command(), np.zeros(3)
+    one_sole = ContactTargets(c.contacts.left, LIFTED)
     com = np.zeros(3)
     for scale in (0.5, 1.0, 1.049):
         com[:2] = error_on_the_tube(setup, scale)[:, 0]
-        assert not r(0.0, c, c.contacts, zero, com, zero)
+        assert not r(0.0, c, one_sole, zero, com, zero)
     com[:2] = error_on_the_tube(setup, 1.051)[:, 0]
-    assert r(1.0, c, c.contacts, zero, com, zero)
+    assert not r(0.5, c, c.contacts, zero, com, zero)  # on both soles
+    assert r(1.0, c, one_sole, zero, com, zero)
     com[:2] = 0.0  # back inside
-    assert r(1.0 + T - 0.005, c, c.contacts, zero, com, zero)
-    assert not r(1.0 + T, c, c.contacts, zero, com, zero)
+    assert r(1.0 + T - 0.005, c, one_sole, zero, com, zero)
+    assert not r(1.0 + T, c, one_sole, zero, com, zero)
     assert r(2.0, command(beyond_w=True), c.contacts, zero, com, zero)  # adaptation left the plan
 
 
@@ -74,8 +79,7 @@ def test_the_modes_decide_as_documented(setup):
     far[:2] = error_on_the_tube(setup, 3.0)[:, 0]
     f_max = setup.margins.W.support(np.array([1.0, 0.0])) * setup.scenario.robot.mass
     force = np.array([f_max * setup.omega**2 + 10.0, 0.0, 0.0])  # [N] 10 N beyond W along x
-    lifted = FootTarget(np.zeros(3), np.zeros(3), np.zeros(3), 0.0, 0.0, 0.0, False, 0.0)
-    one_sole = ContactTargets(c.contacts.left, lifted)
+    one_sole = ContactTargets(c.contacts.left, LIFTED)
     off, adapted, push = (trigger(setup, m) for m in ("off", "adapted", "push"))
     assert not off(0.0, command(beyond_w=True), one_sole, force, far, zero)
     assert adapted(0.0, command(beyond_w=True), c.contacts, zero, zero, zero)

@@ -9,12 +9,15 @@ and no 𝒩 measured within W depends on it. :class:`RecoveryTrigger` decides it
 
 - ``adapted``: in the MPC periods in which footstep adaptation left the planned footsteps' QP
   (moved, retimed, held, inserted or relaxed: ``TickCommand.beyond_w``);
-- ``tube`` (the default): those, and, with footstep adaptation on, every tick whose tracking
-  error δ = x − x_ref has left the tube: its gauge in Z more than ``gauge_margin`` above 1. The
+- ``tube`` (the default): those, and, with footstep adaptation on, every tick on one sole whose
+  tracking error δ = x − x_ref has left the tube: its gauge in Z more than ``gauge_margin``
+  above 1. The
   invariance of Z (15) holds for every disturbance in W_t, so an error outside Z says that the
-  disturbance has left W_t (or 𝒩), whatever its origin and on either support, within a tick or
-  two of a strong push: before the MPC's next period (up to T later) finds the planned footsteps
-  infeasible, and without an estimate of the force. Within W the gauge stays ≤ 1.02 (walk_forward
+  disturbance has left W_t (or 𝒩), whatever its origin, within a tick or two of a strong push:
+  before the MPC's next period (up to T later) finds the planned footsteps infeasible, and
+  without an estimate of the force. On both soles the CoP has the hull of the soles, and there,
+  as with ``push``, recovering left a standing run (push_recovery_stepping, RCL) with a tick of
+  no sole loaded. Within W the gauge stays ≤ 1.02 (walk_forward
   on 50 seeds, the slow test's bound), so a 5 % margin never fires there. Once fired it holds
   for at least one MPC period T: at the start of a period RCL's initial reference puts the error
   back on the boundary of Z (gauge 1) while the push goes on, which would otherwise leave one
@@ -88,7 +91,8 @@ class RecoveryTrigger:
             return False
         if command.beyond_w:
             return True
-        if self.tube is not None:
+        one_sole = contacts.left.in_contact != contacts.right.in_contact
+        if self.tube is not None and one_sole:
             error = self._error
             error[:, 0] = com[:2]
             error[:, 0] -= command.com_reference
@@ -96,7 +100,8 @@ class RecoveryTrigger:
             error[:, 1] -= command.com_velocity_reference
             if self.tube.tube_gauge(error) > self.gauge_limit:
                 self._until = time + self.period
+        if self.tube is not None:
             return time < self._until - 1e-9
-        if self.push_bound is not None and contacts.left.in_contact != contacts.right.in_contact:
+        if self.push_bound is not None and one_sole:
             return self.push_bound.beyond(force[:2]) > self.force_margin
         return False
