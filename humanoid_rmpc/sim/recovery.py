@@ -11,19 +11,18 @@ and no 𝒩 measured within W depends on it. :class:`RecoveryTrigger` decides it
   (moved, retimed, held, inserted or relaxed: ``TickCommand.beyond_w``);
 - ``tube`` (the default): those, and, with footstep adaptation on, every tick on one sole whose
   tracking error δ = x − x_ref has left the tube: its gauge in Z more than ``gauge_margin``
-  above 1. The
-  invariance of Z (15) holds for every disturbance in W_t, so an error outside Z says that the
-  disturbance has left W_t (or 𝒩), whatever its origin, within a tick or two of a strong push:
-  before the MPC's next period (up to T later) finds the planned footsteps infeasible, and
-  without an estimate of the force. On both soles the CoP has the hull of the soles, and there,
-  as with ``push``, recovering left a standing run (push_recovery_stepping, RCL) with a tick of
-  no sole loaded. Within W the gauge stays ≤ 1.02 (walk_forward
-  on 50 seeds, the slow test's bound), so a 5 % margin never fires there. Once fired it holds
-  for at least one MPC period T: at the start of a period RCL's initial reference puts the error
-  back on the boundary of Z (gauge 1) while the push goes on, which would otherwise leave one
-  tick of nominal weights at every period start. Without footstep
-  adaptation the scenario is the paper's controller and nothing is added (CL's divergence after
-  its relaxed periods stays the paper's);
+  above 1. The invariance of Z (15) holds for every disturbance in W_t, so an error outside Z
+  says that the disturbance has left W_t (or 𝒩), whatever its origin, within a tick or two of a
+  strong push: before the MPC's next period (up to T later) finds the planned footsteps
+  infeasible, and without an estimate of the force. Within W the gauge stays ≤ 1.02
+  (walk_forward on 50 seeds, the slow test's bound), so a 5 % margin never fires there. Once
+  fired it holds for at least one MPC period T: at the start of a period RCL's initial reference
+  puts the error back on the boundary of Z (gauge 1) while the push goes on, which would
+  otherwise leave one tick of nominal weights at every period start. On both soles the CoP has
+  the hull of the soles, and there, as with ``push``, recovering left a standing run
+  (push_recovery_stepping, RCL) with a tick of no sole loaded. Without footstep adaptation the
+  scenario is the paper's controller and nothing is added (CL's divergence after its relaxed
+  periods stays the paper's);
 - ``push``: those of ``adapted``, and, on one sole, every tick whose external-force estimate
   lies more than ``force_margin`` beyond W (5 N, 14 % of the paper's 35.6 N: the estimates of
   pushes inside W stayed inside W on walk_forward, where they reach W's corners). On both soles
