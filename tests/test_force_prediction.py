@@ -82,6 +82,49 @@ def test_the_prediction_is_held_over_the_horizon():
     assert out[0, 1] < -0.05 and predict.horizon_offsets(np.array([20.0, 0.0])) is None
 
 
+def test_a_delayed_prediction_starts_once_the_estimate_has_stayed_beyond_w():
+    """With ``after`` = 0.3 s and a period of 0.1 s: nothing at the first four period starts
+    the estimate lies beyond W (0, 0.1, 0.2 s after the first), the held v̂_b from 0.3 s on;
+    back inside W it stops, and a new push beyond W waits again."""
+    predict = ForcePrediction(push_disc(35.6, MASS, OMEGA), MASS, OMEGA, N, after=0.3)
+    push, calm = np.array([0.0, 80.0]), np.array([20.0, 0.0])
+    held = np.tile(predict.offset(push), (N + 1, 1))
+    times = 1.0 + 0.1 * np.arange(12)  # period starts [s] with the period grid's round-off
+    out = [predict.horizon_offsets(push, t) for t in times[:6]]
+    assert all(o is None for o in out[:3])
+    for o in out[3:]:
+        np.testing.assert_array_equal(o, held)
+    assert predict.horizon_offsets(calm, times[6]) is None
+    assert all(predict.horizon_offsets(push, t) is None for t in times[7:10])
+    np.testing.assert_array_equal(predict.horizon_offsets(push, times[10]), held)
+
+
+def test_a_push_shorter_than_the_delay_is_the_run_without_prediction():
+    """push_recovery_stepping standing on the LIPM, fixed feet, 30 N (beyond W: 20 N) for 0.25 s
+    from 1.05 s: with the prediction delayed by 0.3 s it is never predicted, and the run is the
+    run without prediction, tick for tick; held for 1 s, the same push is predicted from the
+    fourth period start beyond W on (1.4 s) until the estimate is back inside W (2.1 s)."""
+    push = ["disturbance[0].start_s=1.05", "disturbance[0].force_n=[0.0, 30.0]"]
+    push += ["plan.adapt.enabled=false"]
+    short = [*push, "disturbance[0].end_s=1.3"]
+    delayed = ["mpc.force_prediction=beyond_w", "mpc.force_prediction_after_s=0.3"]
+    plain = run(  # tick by tick, as the run with prediction (the closed form rounds apart)
+        build_setup(api.load("push_recovery_stepping", short, plant="lipm", duration=2.5)),
+        closed_form=False,
+    )
+    late = _lipm("push_recovery_stepping", [*short, *delayed], 2.5)
+    assert np.abs(late.log["push"]).max() == pytest.approx(30.0)
+    assert not np.asarray(late.log["mpc_force_offset"]).any()
+    for key in ("com", "com_velocity", "cop", "reference", "cop_reference"):
+        np.testing.assert_array_equal(late.log[key], plain.log[key], err_msg=key)
+    held = _lipm("push_recovery_stepping", [*push, "disturbance[0].end_s=2.05", *delayed], 2.5)
+    offsets = np.asarray(held.log["mpc_force_offset"])
+    predicted = np.asarray(held.log["mpc_time"])[np.abs(offsets).max(axis=1) > 0.0]
+    # beyond W at the period starts 1.1 … 2.0 s (the estimate is of the last tick), predicted
+    # from 1.1 + 0.3 s on
+    np.testing.assert_allclose(predicted, np.arange(1.4, 2.05, 0.1), atol=1e-9)
+
+
 def _walk(scenario_data, scheme="rcl", **adapt):
     """:func:`conftest.lipm_walk_data`'s setup (W for 20 N: soles wide enough to shift)."""
     return build_setup(parse_scenario(lipm_walk_data(scenario_data, scheme, **adapt)))

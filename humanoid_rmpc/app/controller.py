@@ -247,7 +247,13 @@ def force_prediction(setup: ControllerSetup) -> ForcePrediction | None:
     s = setup.scenario
     if s.mpc.force_prediction == "none":
         return None
-    return ForcePrediction(setup.margins.W, s.robot.mass, setup.omega, s.timing.horizon)
+    return ForcePrediction(
+        setup.margins.W,
+        s.robot.mass,
+        setup.omega,
+        s.timing.horizon,
+        after=s.mpc.force_prediction_after_s,
+    )
 
 
 def horizon_polygons(setup: ControllerSetup, t: float) -> tuple[list[Polytope], Polytope]:

@@ -26,12 +26,15 @@ def _at_rest(N: int) -> np.ndarray:
     return zero
 
 
-def predicted_offset(predict: ForcePrediction | None, plant) -> np.ndarray | None:
+def predicted_offset(
+    predict: ForcePrediction | None, plant, time: float = 0.0
+) -> np.ndarray | None:
     """v̂_b over the horizon (N + 1, 2) of the plant's current force estimate (``[mpc]
-    force_prediction``), or None when nothing is predicted (no prediction, or inside W)."""
+    force_prediction``) for the period starting at ``time`` [s], or None when nothing is
+    predicted (no prediction, inside W, or not beyond it for long enough)."""
     if predict is None:
         return None
-    return predict.horizon_offsets(plant.external_force())
+    return predict.horizon_offsets(plant.external_force(), time)
 
 
 def horizon_input(

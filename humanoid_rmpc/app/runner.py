@@ -309,7 +309,8 @@ def _run_ticks(setup: ControllerSetup, loop: _Loop, mpc, x, progress, keep_mpc_i
     for k in range(periods):
         first = k * per
         t = first * timing.tau
-        data = horizons.mpc_input(k, x, tracker.reference, predicted_offset(predict, loop.plant))
+        offset = predicted_offset(predict, loop.plant, t)
+        data = horizons.mpc_input(k, x, tracker.reference, offset)
         mpc_log["mpc_time"].append(t)
         if keep_mpc_inputs:
             kept.append(data)

@@ -49,7 +49,7 @@ def run_stepping(setup: ControllerSetup, loop, x, progress, keep_mpc_inputs):
         first = k * per
         t = first * timing.tau
         data = None
-        offset = predicted_offset(predict, loop.plant)
+        offset = predicted_offset(predict, loop.plant, t)
         if not adapter.changed:
             data = horizons.mpc_input(k, x, tracker.reference, offset)
         mpc_log["mpc_time"].append(t)

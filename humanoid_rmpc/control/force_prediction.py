@@ -27,6 +27,12 @@ as long again as the push had lasted (one step at first) did no better on 0.2 s 
 the sustained ones; what costs the short pushes is elsewhere: a predicted push is planned
 against, with the CoP inside the tightened polygons, while an unpredicted one is rejected by the
 tracking feedback, which uses the margin KZ (and, saturating, the whole sole) against it.
+
+When it starts is a choice too (``after``, ``[mpc] force_prediction_after_s``): the estimate
+beyond W is predicted only once it has been beyond W at every period start for ``after``
+seconds. A push that ends sooner is never planned against: it is left, as without prediction,
+to the tracking feedback, the stepping and the angular momentum; a sustained one is predicted
+from then on, until the estimate comes back inside W.
 """
 
 from __future__ import annotations
@@ -43,18 +49,29 @@ from humanoid_rmpc.theory.sets import Polytope
 class ForcePrediction:
     """v̂_b of an estimate f̂ for one (W, m, ω), held over a horizon of N steps."""
 
-    def __init__(self, W: Polytope, mass: float, omega: float, horizon: int = 1) -> None:
+    def __init__(
+        self, W: Polytope, mass: float, omega: float, horizon: int = 1, after: float = 0.0
+    ) -> None:
         self.W, self.mass, self.omega, self.horizon = W, mass, omega, horizon
+        self.after = after  # [s] beyond W this long before it is predicted (module docstring)
+        self._beyond_since: float | None = None  # [s] first period start of the current run
         # [N] the largest force whose v lies in W whatever its direction: the distance from the
         # origin to W's boundary (W holds the origin), as a force
         inner = max(0.0, float(W.signed_distance(np.zeros(W.dim))))
         self._inner_force = inner * mass * omega**2
 
-    def horizon_offsets(self, force: np.ndarray) -> np.ndarray | None:
-        """v̂_b at steps 0 … N−1 and at the terminal state (N + 1, 2) [m] for this period's
-        estimate ``force`` (2,) [N], or None when it lies inside W (nothing predicted)."""
+    def horizon_offsets(self, force: np.ndarray, time: float = 0.0) -> np.ndarray | None:
+        """v̂_b at steps 0 … N−1 and at the terminal state (N + 1, 2) [m] for the estimate
+        ``force`` (2,) [N] of the period starting at ``time`` [s] (periods in order), or None
+        when nothing is predicted: the estimate inside W, or beyond it for less than
+        :attr:`after`."""
         offset = self.offset(force)
         if not offset.any():
+            self._beyond_since = None
+            return None
+        if self._beyond_since is None:
+            self._beyond_since = time
+        if time - self._beyond_since < self.after - 1e-9:  # 1e-9 s: the period grid's round-off
             return None
         return np.tile(offset, (self.horizon + 1, 1))
 

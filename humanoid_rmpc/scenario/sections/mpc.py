@@ -70,6 +70,17 @@ class MpcParams:
         "horizon: nothing (the paper), or its part beyond W (a push inside W changes nothing; "
         "the tube rejects the rest, which lies in W: control.force_prediction)",
     )
+    force_prediction_after_s: float = number(
+        "force_prediction_after_s",
+        0.0,
+        unit="s",
+        low=0.0,
+        high=10.0,
+        meaning="with force_prediction: predict the estimate beyond W only once it has lain "
+        "beyond W at every period start for this long (0: from the first period it does)",
+        why="a push shorter than this is left to the tube, the stepping and the angular "
+        "momentum, as without prediction; sampled per MPC period",
+    )
     solver: str = choice(
         "solver",
         SOLVERS,
