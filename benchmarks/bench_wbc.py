@@ -56,8 +56,8 @@ def main(seconds: float = 10.0, solver: str = "proxsuite") -> None:
         "state conversion",
         "model update (Pinocchio)",
         "QP build",
-        f"QP solve ({solver})",
-        "torques + ctrl",
+        f"QP solve + torques ({solver})",
+        "ctrl",
         "MuJoCo steps (5 x 1 ms)",
         "measured CoP",
         "WBC tick",
@@ -71,9 +71,8 @@ def main(seconds: float = 10.0, solver: str = "proxsuite") -> None:
         t0 = clock()
         wbc.build(cmd.cop, cmd.com_height, cmd.omega, cmd.contacts)
         t1 = clock()
-        wbc.qp.solve()
+        sol = wbc.solve()  # the torques are the solve's product (the torque-row check)
         t2 = clock()
-        sol = wbc.solution()
         plant.state.write_torques(sol.joint_torques)
         t3 = clock()
         for _ in range(plant.substeps):
