@@ -1,7 +1,7 @@
 """The full loop side by side with IS-MPC (DIAG-Robotics-Lab/ismpc), interleaved on one core.
 
 Usage: python benchmarks/bench_ismpc.py PATH_TO_ISMPC [--seconds S] [--rounds R]
-                                        [--compare CHECKOUT]
+                                        [--compare CHECKOUT] [--daqp]
 
 PATH_TO_ISMPC is a checkout of https://github.com/DIAG-Robotics-Lab/ismpc (fetching it is the
 user's step: ``git clone https://github.com/DIAG-Robotics-Lab/ismpc``; its dependencies — numpy,
@@ -17,10 +17,11 @@ ratio of the medians. IS-MPC is
 driven headless by its own controller class (``sim_mujoco.Hrp4Controller``: ``control()`` then
 ``mujoco.mj_step``, as its viewer loop does), its printed timings silenced.
 
-``--compare CHECKOUT`` runs another checkout of this project (its ``humanoid_rmpc`` first on
-``PYTHONPATH``: say, an earlier commit's ``git worktree``) in the same rounds, the three in a
-rotating order; the machine's speed can drift between rounds, so besides the ratio of the medians
-the script prints the median of the per-round ratios.
+``--daqp`` also runs this loop with the whole-body QP solved by DAQP (``[plant] wbc_solver =
+"daqp"``) in the same rounds. ``--compare CHECKOUT`` runs another checkout of this project (its
+``humanoid_rmpc`` first on ``PYTHONPATH``: say, an earlier commit's ``git worktree``) in the
+same rounds, all of them in a rotating order; the machine's speed can drift between rounds, so
+besides the ratio of the medians the script prints the median of the per-round ratios.
 """
 
 from __future__ import annotations
@@ -57,7 +58,8 @@ from humanoid_rmpc import api
 from humanoid_rmpc.app.controller import build_setup
 from humanoid_rmpc.app.runner import make_plant, run
 from humanoid_rmpc.app.summary import summarize
-setup = build_setup(api.load("walk_forward", duration=float(sys.argv[1]), scheme="rcl"))
+changes = {"plant.wbc_solver": sys.argv[2]} if len(sys.argv) > 2 else {}
+setup = build_setup(api.load("walk_forward", changes, duration=float(sys.argv[1]), scheme="rcl"))
 plant = make_plant(setup)
 cpu = time.process_time()
 s = summarize(run(setup, plant))
@@ -67,12 +69,14 @@ print(json.dumps(out))
 """
 
 
-def measure(driver: str, seconds: float, cwd: Path | None, path: Path | None = None) -> dict:
+def measure(
+    driver: str, seconds: float, cwd: Path | None, path: Path | None = None, *extra: str
+) -> dict:
     env = dict(os.environ, OMP_NUM_THREADS="1")
     if path is not None:  # another checkout of this project
         env["PYTHONPATH"] = str(path)
     out = subprocess.run(
-        [sys.executable, "-c", driver, str(seconds)],
+        [sys.executable, "-c", driver, str(seconds), *extra],
         cwd=cwd,
         env=env,
         capture_output=True,
@@ -97,6 +101,9 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=8.0, help="simulated time per run [s]")
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--compare", type=Path, help="another checkout of this project, run too")
+    parser.add_argument(
+        "--daqp", action="store_true", help="also this loop with [plant] wbc_solver = daqp"
+    )
     args = parser.parse_args()
     if not (args.ismpc / "sim_mujoco.py").is_file():
         parser.error(f"{args.ismpc} is not an ismpc checkout (no sim_mujoco.py)")
@@ -110,6 +117,8 @@ def main() -> None:
         # from "/": ``python -c`` puts the working directory first on sys.path, where a checkout
         # of this project would shadow the one on PYTHONPATH
         runs["compared"] = lambda: measure(OURS_DRIVER, args.seconds, Path("/"), args.compare)
+    if args.daqp:
+        runs["daqp"] = lambda: measure(OURS_DRIVER, args.seconds, None, None, "daqp")
     names = list(runs)
     rows = {key: {name: [] for name in names} for key in ("wall", "cpu")}
     for k in range(args.rounds):
@@ -128,6 +137,9 @@ def main() -> None:
         if "compared" in got:
             c = got["compared"]
             line += f", compared {c['rtf']:.2f}x ({c['cpu_rtf']:.2f}x, completed: {c['ok']})"
+        if "daqp" in got:
+            c = got["daqp"]
+            line += f", daqp {c['rtf']:.2f}x ({c['cpu_rtf']:.2f}x, completed: {c['ok']})"
         print(line, flush=True)
     for key, table in rows.items():
         ours, theirs = table["humanoid_rmpc"], table["ismpc"]
@@ -144,6 +156,14 @@ def main() -> None:
                 f"; compared {median(other):.2f}x (ratio to ismpc "
                 f"{median(other) / median(theirs):.2f}), humanoid_rmpc / compared "
                 f"{median(ours) / median(other):.3f} (per round {median(vs):.3f})"
+            )
+        if "daqp" in table:
+            fast = table["daqp"]
+            each_fast = [x / y for x, y in zip(fast, theirs, strict=True)]
+            vs = [x / y for x, y in zip(fast, ours, strict=True)]
+            line += (
+                f"; daqp {median(fast):.2f}x (ratio to ismpc {median(fast) / median(theirs):.2f}, "
+                f"per round {median(each_fast):.2f}; to proxsuite per round {median(vs):.3f})"
             )
         print(line)
 

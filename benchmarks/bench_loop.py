@@ -8,8 +8,8 @@ loop (simulated time / wall time of the run, setup excluded; "CPU": / process CP
 run, which a loaded machine inflates less) and the per-tick costs [µs] (median / p99, each the
 median over the rounds of the round's own) of the MPC solve (per period), the whole-body QP
 (build + solve + torques) and the whole plant tick (QP + 5 MuJoCo steps + measurement); with
-``--each``, every round's line too. ``--seconds`` shortens
-the runs; ``--solver`` picks the whole-body QP solver. One core (OMP_NUM_THREADS=1). To compare
+``--each``, every round's line too. ``--seconds`` shortens the runs; ``--solver`` picks the
+whole-body QP solver (``[plant] wbc_solver``). One core (OMP_NUM_THREADS=1). To compare
 with another checkout, run this script from each, alternately, one right after the other.
 """
 
@@ -25,10 +25,10 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+from humanoid_rmpc import api  # noqa: E402
 from humanoid_rmpc.app.controller import build_setup  # noqa: E402
 from humanoid_rmpc.app.runner import make_plant, run  # noqa: E402
 from humanoid_rmpc.app.summary import summarize  # noqa: E402
-from humanoid_rmpc.scenario.schema import load_scenario  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 DEFAULT = ("humanoid_s2_uncertainty.toml", "walk_in_place.toml", "walk_forward.toml")
@@ -51,23 +51,6 @@ def line(summary: dict, factors, cpu, summaries) -> str:
     )
 
 
-def solver_plant(setup, solver: str):
-    """The scenario's humanoid plant with the whole-body QP solved by ``solver``."""
-    from humanoid_rmpc.sim import humanoid_setup
-
-    make = humanoid_setup.RecordedHumanoidPlant.__init__
-
-    def init(self, robot, config=None, initial_qpos=None):
-        config = replace(config, wbc=replace(config.wbc, solver=solver))
-        make(self, robot, config, initial_qpos)
-
-    humanoid_setup.RecordedHumanoidPlant.__init__ = init
-    try:
-        return humanoid_setup.make_humanoid_plant(setup)
-    finally:
-        humanoid_setup.RecordedHumanoidPlant.__init__ = make
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("scenarios", nargs="*", type=Path)
@@ -82,14 +65,13 @@ def main() -> None:
         f"{'MPC µs':>16}{'WBC QP µs':>16}{'tick µs':>16}"
     )
     for path in paths:
-        scenario = load_scenario(path).with_overrides(scheme="rcl")
+        scenario = api.load(path, {"plant.wbc_solver": args.solver}, scheme="rcl")
         if args.seconds is not None:
             scenario = replace(scenario, duration=args.seconds)
         setup = build_setup(scenario)
         factors, cpu, summaries = [], [], []
         for k in range(args.rounds):
-            plant = solver_plant(setup, args.solver) if args.solver != "proxsuite" else None
-            plant = plant or make_plant(setup)
+            plant = make_plant(setup)
             start = time.process_time()
             result = run(setup, plant)
             used = time.process_time() - start

@@ -63,3 +63,26 @@ def test_daqp_and_proxsuite_agree_along_a_sequence_of_supports(robot):
 def test_unknown_solver_is_refused(robot):
     with pytest.raises(ValueError, match="solver"):
         make_wbc(robot, WbcConfig(solver="osqp"))
+
+
+def test_a_full_body_run_with_daqp_is_the_proxsuite_run():
+    """``[plant] wbc_solver = "daqp"``: walk_forward's first 2 s (a double support, two steps,
+    pushes in W) walk the same path as with ProxSuite: the measured CoP within 10 µm and the
+    CoM within 1 µm at every tick (measured: 6e-8 m and 1e-10 m; the two solvers' answers
+    differ by their tolerances, which the closed loop carries on)."""
+    from humanoid_rmpc import api
+    from humanoid_rmpc.app.controller import build_setup
+    from humanoid_rmpc.app.runner import make_plant, run
+    from humanoid_rmpc.control.wbc_daqp import DaqpDenseQp
+
+    runs, plants = [], []
+    for solver in ("proxsuite", "daqp"):
+        setup = build_setup(api.load("walk_forward", [f"plant.wbc_solver={solver}"], duration=2.0))
+        plants.append(make_plant(setup))
+        runs.append(run(setup, plants[-1]))
+    assert all(r.completed for r in runs)
+    assert isinstance(plants[1].wbc.qp, DaqpDenseQp)
+    assert not isinstance(plants[0].wbc.qp, DaqpDenseQp)
+    a, b = (r.log for r in runs)
+    np.testing.assert_allclose(b["cop"], a["cop"], atol=1e-5, rtol=0)
+    np.testing.assert_allclose(b["com"], a["com"], atol=1e-6, rtol=0)

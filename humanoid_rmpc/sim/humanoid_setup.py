@@ -139,7 +139,7 @@ def make_humanoid_plant(setup) -> RecordedHumanoidPlant:
         base_frame=desc.base_frame,
         torso_frame=desc.torso_frame,
         leg_joint_words=desc.leg_joint_words,
-        wbc=WbcConfig(friction=s.plant.friction),
+        wbc=WbcConfig(friction=s.plant.friction, solver=s.plant.wbc_solver),
     )
     plant = RecordedHumanoidPlant(robot, config)
     settle(plant, setup, s.plant.settle)

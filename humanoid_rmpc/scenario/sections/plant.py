@@ -11,6 +11,7 @@ from humanoid_rmpc.scenario.spec import Section, boolean, choice, integer, numbe
 
 PLANTS = ("lipm", "humanoid")
 RECOVERIES = ("adapted", "push", "off", "tube")
+WBC_SOLVERS = ("proxsuite", "daqp")  # control.wbc_support.SOLVERS
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,14 @@ class PlantParams:
         high=2.0,
         meaning="full body: μ of the whole-body QP's friction cones [-]",
         why="from ice (~0.05) to rubber on concrete (~1) and beyond",
+    )
+    wbc_solver: str = choice(
+        "wbc_solver",
+        WBC_SOLVERS,
+        "proxsuite",
+        meaning="full body: the whole-body QP's solver — ProxSuite (the design's), or DAQP "
+        "(an exact active-set method; the same torques to 1e-3 N·m, faster on these QPs: "
+        "README, Performance)",
     )
     fall_base_height: float | None = number(
         "fall_base_height_m",
