@@ -345,7 +345,7 @@ class WholeBodyController:
         g[6:nv] += posture
         np.negative(g, out=g)
         self._joint_limit_bounds(sqp)
-        if len(support) == 2:  # the support row: c̈_z ≥ −(1 − s) g (none for s = 0)
+        if support:  # the support row: c̈_z ≥ −(1 − s) g (none for s = 0)
             share = cfg.min_support_share
             if share > 0.0:
                 np.multiply(t.centroidal_map[2], 1.0 / mass, out=sqp.support_q)

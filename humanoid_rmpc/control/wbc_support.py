@@ -15,10 +15,9 @@ For a support S (no sole, one, or both) the decision variables are x = [q̈ (nv)
   these rows between the cone and the joint rows) is solved instead, from that point. Walking,
   no torque limit is ever active (none in the 833 QPs of 4 s of `walk_forward`), and the
   tick's QP is 64 rows instead of 94 in double support: 13 % less solve time on those QPs;
-- the support row, held apart with the torque rows (below them): in double support
-  c̈_z ≥ −(1 − s) g, the soles together carrying at least the share s of the weight
-  (``WbcConfig.min_support_share``; no bound on fewer soles). Within W it is never active, and
-  a tick's QP is the same.
+- the support row, held apart with the torque rows (below them): c̈_z ≥ −(1 − s) g, the soles
+  together carrying at least the share s of the weight (``WbcConfig.min_support_share``; no
+  bound without a sole in contact). Within W it is never active, and a tick's QP is the same.
 
 A sole that swings has no wrench variables: λ = 0 exactly, with no equality rows and no cone
 rows for it (the earlier fixed-size QP kept its 6 variables, 6 equalities λ = 0 and 17 slack cone
