@@ -190,32 +190,3 @@ def test_full_body_angular_momentum_takes_a_push_no_stepping_survives():
     tau = run.scenario.timing.tau
     assert run.summary["wbc_recovery_s"] == pytest.approx(recovering.sum() * tau)
     assert run.summary["wbc_recovery_s"] >= 0.2 - tau  # the push's 0.2 s, less the tick's lag
-
-
-def test_full_body_standing_push_keeps_the_soles_loaded():
-    """push_recovery_stepping on the full body, pushed backwards with 200 N for 0.2 s (40 N·s):
-    the whole-body QP's support row (``WbcConfig.min_support_share``) keeps both soles carrying
-    the weight, so the measured CoP exists and stays in the support polygon at every tick, and
-    the robot stands again without a step. Without the row (share 0) the QP raises the CoM to
-    push harder on the floor and then unloads the soles: a tick with no sole loaded."""
-    from dataclasses import replace
-
-    from humanoid_rmpc.app.controller import build_setup
-    from humanoid_rmpc.app.runner import make_plant, run
-    from humanoid_rmpc.app.summary import summarize
-
-    push = ["disturbance[0].start_s=1.0", "disturbance[0].end_s=1.2"]
-    push += ["disturbance[0].force_n=[-200.0, 0.0]"]
-    logs = {}
-    for share in (0.7, 0.0):
-        setup = build_setup(api.load("push_recovery_stepping", push, duration=2.5))
-        plant = make_plant(setup)
-        plant.wbc.config = replace(plant.wbc.config, min_support_share=share)
-        result = run(setup, plant)
-        logs[share] = (summarize(result), result.log)
-    summary, log = logs[0.7]
-    assert summary["completed"] and not summary["fell"] and summary["cop_inside"]
-    assert not np.isnan(log["cop"]).any()
-    assert summary["adaptation"]["inserted_steps"] == 0
-    loose, log = logs[0.0]
-    assert np.isnan(log["cop"][log["time"] > 1.0]).any()  # a tick with no sole loaded

@@ -421,33 +421,6 @@ def test_an_active_torque_limit_solves_the_qp_with_the_torque_rows(robot):
     assert np.max(np.abs(sol.joint_torques - tau)) > 1.0
 
 
-def test_the_support_row_keeps_the_soles_carrying_their_share_of_the_weight(robot):
-    """At rest in double support, the CoM commanded 0.2 m down (the height PD asks c̈_z = −20
-    m/s²): without the support row the QP lets the soles go nearly unloaded; with it
-    (``min_support_share`` 0.7, held apart as the torque rows are) the check fails, the whole QP
-    is solved, its KKT conditions hold, and the soles carry 70 % of the weight, c̈_z = −0.3 g."""
-    results = {}
-    for share in (0.0, 0.7):
-        wbc = make_wbc(robot, WbcConfig(min_support_share=share))
-        wbc.update(robot.stand_q, np.zeros(robot.nv))
-        contacts = double_support(wbc)
-        cop = wbc.terms.com[:2].copy()
-        height = wbc.terms.com[2] - 0.2  # [m] above the soles (both at z ≈ 0)
-        sol = wbc.compute(cop, height, OMEGA, contacts)
-        t = wbc.terms
-        com_z = (t.centroidal_map[2] @ sol.joint_accelerations + t.centroidal_drift[2]) / t.mass
-        results[share] = (sol.wrenches[:, 2].sum(), com_z, wbc._support)
-        check_solution(wbc, sol, contacts)
-    weight = wbc.terms.mass * GRAVITY
-    loose, _, sqp = results[0.0]
-    assert loose < 0.4 * weight and sqp.full_solves == 0
-    held, com_z, sqp = results[0.7]
-    assert sqp.full_solves == 1
-    check_kkt(sqp.full, sqp.x)
-    assert held == pytest.approx(0.7 * weight, rel=1e-4)
-    assert com_z == pytest.approx(-0.3 * GRAVITY, abs=1e-4)
-
-
 def test_recovering_lets_the_angular_momentum_take_what_the_sole_cannot(robot):
     """At rest in double support, a CoP commanded 6 cm beyond the outer edge of the left sole (a
     push beyond W): the QP keeps its CoP inside the sole either way. Recovering (beyond W), the

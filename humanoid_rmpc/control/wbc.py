@@ -345,13 +345,6 @@ class WholeBodyController:
         g[6:nv] += posture
         np.negative(g, out=g)
         self._joint_limit_bounds(sqp)
-        if support:  # the support row: c̈_z ≥ −(1 − s) g (none for s = 0)
-            share = cfg.min_support_share
-            if share > 0.0:
-                np.multiply(t.centroidal_map[2], 1.0 / mass, out=sqp.support_q)
-                sqp.support_bounds[0] = -(1.0 - share) * GRAVITY - dz / mass
-            else:
-                sqp.support_bounds[0] = -NO_BOUND
 
     def _hold_acceleration(self, offset: float, velocity: float, omega: float, hold: float):
         """:func:`lipm_mean_acceleration` with its hyperbolic terms computed once per (ω, h)."""

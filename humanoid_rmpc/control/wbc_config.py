@@ -15,13 +15,6 @@ class WbcConfig:
     friction: float = 0.7  # μ, Coulomb friction of the sole on the floor [-]
     min_normal_force: float = 10.0  # [N] per stance foot at full weight
     ramp_margin: float = 0.2  # [-] f_z ≤ weight·m·g·(1 + margin)
-    # [-] the soles together carry at least this share of the weight, c̈_z ≥ −(1 − share) g (a
-    # hard row, held apart: within W never active). Beyond W the QP otherwise trades the CoM
-    # height for friction: pushed backwards with 200 N for 0.2 s standing, it raised the CoM
-    # 6 cm to push harder on the floor, then brought it down with c̈_z ≈ −13 m/s², its soles at
-    # 26 % of the weight, and the robot left the floor for a tick (no CoP); with 0.7 it does not
-    # (with 0.5 it still did). 0 turns the row off.
-    min_support_share: float = 0.7
     contact_kd: float = 20.0  # [1/s] sole velocity damping in the contact constraint
     com_height_kp: float = 100.0  # [1/s²]
     com_height_kd: float = 20.0  # [1/s]

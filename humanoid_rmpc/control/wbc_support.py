@@ -14,10 +14,7 @@ For a support S (no sole, one, or both) the decision variables are x = [q̈ (nv)
   whole QP (strictly convex: the only one); where it does not, the whole QP (:attr:`SupportQp.full`,
   these rows between the cone and the joint rows) is solved instead, from that point. Walking,
   no torque limit is ever active (none in the 833 QPs of 4 s of `walk_forward`), and the
-  tick's QP is 64 rows instead of 94 in double support: 13 % less solve time on those QPs;
-- the support row, held apart with the torque rows (below them): c̈_z ≥ −(1 − s) g, the soles
-  together carrying at least the share s of the weight (``WbcConfig.min_support_share``; no
-  bound without a sole in contact). Within W it is never active, and a tick's QP is the same.
+  tick's QP is 64 rows instead of 94 in double support: 13 % less solve time on those QPs.
 
 A sole that swings has no wrench variables: λ = 0 exactly, with no equality rows and no cone
 rows for it (the earlier fixed-size QP kept its 6 variables, 6 equalities λ = 0 and 17 slack cone
@@ -112,17 +109,10 @@ class SupportQp:
         qp.C[limits, 6:nv] = np.eye(na)
         self.limit_l, self.limit_u = qp.l[limits], qp.u[limits]
         self.base_q, self.base_b = qp.A[:6, :nv], qp.b[:6]
-        # rows held apart (module docstring): the torque rows, then the support row
-        self.held_rows = aligned_zeros((na + 1, self.n))
-        self.held_l, self.held_u = np.zeros(na + 1), np.full(na + 1, NO_BOUND)
-        self.torque_rows = self.held_rows[:na]  # [M_a, −J_a,kᵀ s …]
+        self.torque_rows = aligned_zeros((na, self.n))  # [M_a, −J_a,kᵀ s …]
         self.torque_q = self.torque_rows[:, :nv]
-        self.torque_l, self.torque_u = self.held_l[:na], self.held_u[:na]
-        self.support_q = self.held_rows[na, :nv]  # A_g,z / m: c̈_z − (Ȧ_g v)_z / m
-        self.support_bounds = self.held_l[na:]  # (1,) its lower bound [m/s²]
-        self.support_bounds[0] = -NO_BOUND
-        self._held = np.zeros(na + 1)  # held_rows x of the last solution
-        self.joint_torques = self._held[:na]  # τ − h_a of the last solution: torque_rows x
+        self.torque_l, self.torque_u = np.zeros(na), np.zeros(na)
+        self.joint_torques = np.zeros(na)  # τ − h_a of the last solution: torque_rows x
         self.hessian_q = qp.H[:nv, :nv]
         self.hessian_diagonal = qp.H.reshape(-1)[: nv * (self.n + 1) : self.n + 1]  # (nv,) view
         self.gradient_q = qp.g[:nv]
@@ -165,11 +155,11 @@ class SupportQp:
         qp = self.qp
         x = qp.solve(initial) if initial is not None else qp.solve()
         self.iterations = qp.iterations
-        held, tol = self._held, self.settings.eps_abs
-        np.matmul(self.held_rows, x, out=held)
-        if (held < self.held_l - tol).any() or (held > self.held_u + tol).any():
+        tau, tol = self.joint_torques, self.settings.eps_abs
+        np.matmul(self.torque_rows, x, out=tau)
+        if (tau < self.torque_l - tol).any() or (tau > self.torque_u + tol).any():
             x = self._solve_full(x)
-            np.matmul(self.held_rows, x, out=held)
+            np.matmul(self.torque_rows, x, out=tau)
             self.full_solves += 1
             self._full_last = True
         else:
@@ -178,23 +168,23 @@ class SupportQp:
         return self.x
 
     def _solve_full(self, start: np.ndarray) -> np.ndarray:
-        """The whole QP, its rows [A; cone; held rows; joint rows], from ``start`` (or, after
+        """The whole QP, its rows [A; cone; torque rows; joint rows], from ``start`` (or, after
         a full solve last tick, from that solve's result)."""
         qp, nc, na = self.qp, len(self.support), self.na
         full = self.full
         if full is None:
-            n_in = CONE_ROWS * nc + 2 * na + 1
+            n_in = CONE_ROWS * nc + 2 * na
             full = self.full = make_solver(self.solver, self.n, self.n_eq, n_in, self.settings)
-        cone, torque = CONE_ROWS * nc, CONE_ROWS * nc + na + 1
+        cone, torque = CONE_ROWS * nc, CONE_ROWS * nc + na
         np.copyto(full.H, qp.H)
         np.copyto(full.g, qp.g)
         np.copyto(full.A, qp.A)
         np.copyto(full.b, qp.b)
         full.C[:cone], full.l[:cone], full.u[:cone] = qp.C[:cone], qp.l[:cone], qp.u[:cone]
         full.C[cone:torque], full.l[cone:torque], full.u[cone:torque] = (
-            self.held_rows,
-            self.held_l,
-            self.held_u,
+            self.torque_rows,
+            self.torque_l,
+            self.torque_u,
         )
         full.C[torque:], full.l[torque:], full.u[torque:] = qp.C[cone:], qp.l[cone:], qp.u[cone:]
         x = full.solve() if self._full_last else full.solve(start)
