@@ -89,6 +89,16 @@ def measure(
     return result
 
 
+# the ratio printed for each extra run, numerator / denominator (names of the runs): an earlier
+# checkout against this one, DAQP's loop against ProxSuite's
+EXTRA_RATIOS = {"compared": ("humanoid_rmpc", "compared"), "daqp": ("daqp", "humanoid_rmpc")}
+
+
+def per_round(top: list[float], bottom: list[float]) -> list[float]:
+    """Each round's ratio of two runs' real-time factors."""
+    return [x / y for x, y in zip(top, bottom, strict=True)]
+
+
 def median(values: list[float]) -> float:
     ordered = sorted(values)
     mid = len(ordered) // 2
@@ -134,36 +144,26 @@ def main() -> None:
             f"({a['cpu_rtf']:.2f}x of CPU time, completed: {a['ok']}), ismpc {b['rtf']:.2f}x "
             f"({b['cpu_rtf']:.2f}x, base at {b['base_height']:.2f} m)"
         )
-        if "compared" in got:
-            c = got["compared"]
-            line += f", compared {c['rtf']:.2f}x ({c['cpu_rtf']:.2f}x, completed: {c['ok']})"
-        if "daqp" in got:
-            c = got["daqp"]
-            line += f", daqp {c['rtf']:.2f}x ({c['cpu_rtf']:.2f}x, completed: {c['ok']})"
+        for name in names[2:]:
+            c = got[name]
+            line += f", {name} {c['rtf']:.2f}x ({c['cpu_rtf']:.2f}x, completed: {c['ok']})"
         print(line, flush=True)
     for key, table in rows.items():
         ours, theirs = table["humanoid_rmpc"], table["ismpc"]
-        each = [x / y for x, y in zip(ours, theirs, strict=True)]
         line = (
             f"median real-time factor ({key} time): humanoid_rmpc {median(ours):.2f}x, "
             f"ismpc {median(theirs):.2f}x, ratio {median(ours) / median(theirs):.2f} "
-            f"(per round {median(each):.2f})"
+            f"(per round {median(per_round(ours, theirs)):.2f})"
         )
-        if "compared" in table:
-            other = table["compared"]
-            vs = [x / y for x, y in zip(ours, other, strict=True)]
+        for name in names[2:]:
+            other = table[name]
+            top, bottom = EXTRA_RATIOS[name]
             line += (
-                f"; compared {median(other):.2f}x (ratio to ismpc "
-                f"{median(other) / median(theirs):.2f}), humanoid_rmpc / compared "
-                f"{median(ours) / median(other):.3f} (per round {median(vs):.3f})"
-            )
-        if "daqp" in table:
-            fast = table["daqp"]
-            each_fast = [x / y for x, y in zip(fast, theirs, strict=True)]
-            vs = [x / y for x, y in zip(fast, ours, strict=True)]
-            line += (
-                f"; daqp {median(fast):.2f}x (ratio to ismpc {median(fast) / median(theirs):.2f}, "
-                f"per round {median(each_fast):.2f}; to proxsuite per round {median(vs):.3f})"
+                f"; {name} {median(other):.2f}x (ratio to ismpc "
+                f"{median(other) / median(theirs):.2f}, per round "
+                f"{median(per_round(other, theirs)):.2f}), {top} / {bottom} "
+                f"{median(table[top]) / median(table[bottom]):.3f} (per round "
+                f"{median(per_round(table[top], table[bottom])):.3f})"
             )
         print(line)
 
