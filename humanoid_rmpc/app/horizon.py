@@ -26,9 +26,7 @@ def _at_rest(N: int) -> np.ndarray:
     return zero
 
 
-def predicted_offset(
-    predict: ForcePrediction | None, plant, time: float = 0.0
-) -> np.ndarray | None:
+def predicted_offset(predict: ForcePrediction | None, plant, time: float) -> np.ndarray | None:
     """v̂_b over the horizon (N + 1, 2) of the plant's current force estimate (``[mpc]
     force_prediction``) for the period starting at ``time`` [s], or None when nothing is
     predicted (no prediction, inside W, or not beyond it for long enough)."""

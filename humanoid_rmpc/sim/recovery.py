@@ -91,15 +91,15 @@ class RecoveryTrigger:
         if command.beyond_w:
             return True
         one_sole = contacts.left.in_contact != contacts.right.in_contact
-        if self.tube is not None and one_sole:
-            error = self._error
-            error[:, 0] = com[:2]
-            error[:, 0] -= command.com_reference
-            error[:, 1] = com_velocity[:2]
-            error[:, 1] -= command.com_velocity_reference
-            if self.tube.tube_gauge(error) > self.gauge_limit:
-                self._until = time + self.period
         if self.tube is not None:
+            if one_sole:
+                error = self._error
+                error[:, 0] = com[:2]
+                error[:, 0] -= command.com_reference
+                error[:, 1] = com_velocity[:2]
+                error[:, 1] -= command.com_velocity_reference
+                if self.tube.tube_gauge(error) > self.gauge_limit:
+                    self._until = time + self.period
             return time < self._until - 1e-9
         if self.push_bound is not None and one_sole:
             return self.push_bound.beyond(force[:2]) > self.force_margin
