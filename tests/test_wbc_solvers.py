@@ -86,3 +86,12 @@ def test_a_full_body_run_with_daqp_is_the_proxsuite_run():
     a, b = (r.log for r in runs)
     np.testing.assert_allclose(b["cop"], a["cop"], atol=1e-5, rtol=0)
     np.testing.assert_allclose(b["com"], a["com"], atol=1e-6, rtol=0)
+
+
+def test_scenarios_offer_exactly_the_whole_body_solvers_there_are():
+    """``[plant] wbc_solver`` lists the backends of the whole-body QP (kept apart so that reading
+    a scenario does not import the solvers)."""
+    from humanoid_rmpc.control.wbc_support import SOLVERS
+    from humanoid_rmpc.scenario.sections.plant import WBC_SOLVERS
+
+    assert WBC_SOLVERS == SOLVERS == ("proxsuite", "daqp")
