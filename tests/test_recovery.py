@@ -51,9 +51,9 @@ def trigger(setup, mode: str) -> RecoveryTrigger:
 
 
 def test_tube_recovers_outside_the_tube_for_at_least_a_period(setup):
-    """On one sole, inside the tube or on its edge (gauge ≤ 1.05): nominal; beyond: recovering,
-    and for one MPC period after the last tick outside (a period's reference reset puts the
-    error back on the edge while the push goes on). On both soles the gauge alone does not."""
+    """Inside the tube or on its edge (gauge ≤ 1.05): nominal; beyond: recovering, on one sole
+    for one MPC period after the last tick outside (a period's reference reset puts the error
+    back on the edge while the push goes on), on both soles only while outside."""
     r = trigger(setup, "tube")
     c, zero = command(), np.zeros(3)
     one_sole = ContactTargets(c.contacts.left, LIFTED)
@@ -61,8 +61,13 @@ def test_tube_recovers_outside_the_tube_for_at_least_a_period(setup):
     for scale in (0.5, 1.0, 1.049):
         com[:2] = error_on_the_tube(setup, scale)[:, 0]
         assert not r(0.0, c, one_sole, zero, com, zero)
+    com[:2] = error_on_the_tube(setup, 1.0)[:, 0]
+    assert not r(0.4, c, c.contacts, zero, com, zero)  # on both soles, on the edge
     com[:2] = error_on_the_tube(setup, 1.051)[:, 0]
-    assert not r(0.5, c, c.contacts, zero, com, zero)  # on both soles
+    assert r(0.5, c, c.contacts, zero, com, zero)  # on both soles, outside
+    com[:2] = 0.0
+    assert not r(0.505, c, c.contacts, zero, com, zero)  # back inside: not held on both soles
+    com[:2] = error_on_the_tube(setup, 1.051)[:, 0]
     assert r(1.0, c, one_sole, zero, com, zero)
     com[:2] = 0.0  # back inside
     assert r(1.0 + T - 0.005, c, one_sole, zero, com, zero)

@@ -190,3 +190,32 @@ def test_full_body_angular_momentum_takes_a_push_no_stepping_survives():
     tau = run.scenario.timing.tau
     assert run.summary["wbc_recovery_s"] == pytest.approx(recovering.sum() * tau)
     assert run.summary["wbc_recovery_s"] >= 0.2 - tau  # the push's 0.2 s, less the tick's lag
+
+
+def test_full_body_standing_200_n_backwards_recovered_on_both_soles():
+    """push_recovery_stepping with its 200 N, 0.2 s push turned backwards (the standing
+    campaign's 180° run). The tracking law then asks for a CoP 0.5–1.2 m behind the heels.
+    Without momentum recovery (``adapted``: no period leaves the planned footsteps here) the QP
+    presses the soles down to get the friction, the CoM rises and the soles unload to bring it
+    back: at some tick neither sole is loaded (no CoP). With the default (``tube``) the QP
+    recovers on both soles while the tracking error is outside the tube: the trunk takes the
+    angular momentum instead (the CoM, measured: never above its standing height, 2 cm below
+    at most, against 6.5 cm above without), and the
+    measured CoP is in the support polygon at every tick, with no step taken."""
+    push = [
+        "disturbance[0].start_s=1.0",
+        "disturbance[0].end_s=1.2",
+        "disturbance[0].force_n=[-200.0, 0.0]",
+    ]
+    lost = api.simulate(
+        api.load("push_recovery_stepping", [*push, "plant.momentum_recovery=adapted"], duration=2.0)
+    )
+    assert not lost.summary["fell"] and not lost.summary["cop_inside"]
+    assert (lost.log["sole_normal_force"].sum(axis=1) < 1.0).any()  # a tick with no sole loaded
+    run = api.simulate(api.load("push_recovery_stepping", push, duration=2.0))
+    assert run.exit_code == 0, run.summary["stop_reason"]
+    assert run.summary["cop_min_margin_m"] >= -COP_TOLERANCE["humanoid"]
+    assert run.result.adaptation.inserted_steps == 0
+    t, on = run.log["time"], run.log["wbc_recovering"] > 0
+    assert not on[t < 1.0].any() and on[(t > 1.0) & (t < 1.3)].any()
+    assert not on[t > 1.6].any()  # back to the nominal QP once the error is in the tube

@@ -9,20 +9,22 @@ and no 𝒩 measured within W depends on it. :class:`RecoveryTrigger` decides it
 
 - ``adapted``: in the MPC periods in which footstep adaptation left the planned footsteps' QP
   (moved, retimed, held, inserted or relaxed: ``TickCommand.beyond_w``);
-- ``tube`` (the default): those, and, with footstep adaptation on, every tick on one sole whose
-  tracking error δ = x − x_ref has left the tube: its gauge in Z more than ``gauge_margin``
-  above 1. The invariance of Z (15) holds for every disturbance in W_t, so an error outside Z
-  says that the disturbance has left W_t (or 𝒩), whatever its origin, within a tick or two of a
-  strong push: before the MPC's next period (up to T later) finds the planned footsteps
-  infeasible, and without an estimate of the force. Within W the gauge stays ≤ 1.02
-  (walk_forward on 50 seeds, the slow test's bound), so a 5 % margin never fires there. Once
-  fired it holds for at least one MPC period T: at the start of a period RCL's initial reference
-  puts the error back on the boundary of Z (gauge 1) while the push goes on, which would
-  otherwise leave one tick of nominal weights at every period start. On both soles the CoP has
-  the hull of the soles, and there, as with ``push``, recovering left a standing run
-  (push_recovery_stepping, RCL) with a tick of no sole loaded. Without footstep adaptation the
-  scenario is the paper's controller and nothing is added (CL's divergence after its relaxed
-  periods stays the paper's);
+- ``tube`` (the default): those, and, with footstep adaptation on, every tick whose tracking
+  error δ = x − x_ref has left the tube: its gauge in Z more than ``gauge_margin`` above 1. The
+  invariance of Z (15) holds for every disturbance in W_t, so an error outside Z says that the
+  disturbance has left W_t (or 𝒩), whatever its origin, within a tick or two of a strong push:
+  before the MPC's next period (up to T later) finds the planned footsteps infeasible, and
+  without an estimate of the force. Within W the gauge stays ≤ 1.02 (walk_forward on 50 seeds,
+  the slow test's bound), so a 5 % margin never fires there. On one sole, once fired it holds
+  for at least one MPC period T: at the start of a period RCL's initial reference puts the
+  error back on the boundary of Z (gauge 1) while the push goes on, which would otherwise leave
+  one tick of nominal weights at every period start. On both soles it recovers only on the ticks
+  outside the tube, not held: held for T there, it left a standing run (push_recovery_stepping,
+  RCL) with a tick of no sole loaded, and not recovering at all left one too (a 200 N push
+  backwards: the dead-beat law's CoP 0.5–1.2 m behind the heels, which the QP met by pressing
+  the soles down for friction, raising the CoM 6 cm, then unloading them to bring it back).
+  Without footstep adaptation the scenario is the paper's controller and nothing is added (CL's
+  divergence after its relaxed periods stays the paper's);
 - ``push``: those of ``adapted``, and, on one sole, every tick whose external-force estimate
   lies more than ``force_margin`` beyond W (5 N, 14 % of the paper's 35.6 N: the estimates of
   pushes inside W stayed inside W on walk_forward, where they reach W's corners). On both soles
@@ -92,14 +94,15 @@ class RecoveryTrigger:
             return True
         one_sole = contacts.left.in_contact != contacts.right.in_contact
         if self.tube is not None:
-            if one_sole:
-                error = self._error
-                error[:, 0] = com[:2]
-                error[:, 0] -= command.com_reference
-                error[:, 1] = com_velocity[:2]
-                error[:, 1] -= command.com_velocity_reference
-                if self.tube.tube_gauge(error) > self.gauge_limit:
-                    self._until = time + self.period
+            error = self._error
+            error[:, 0] = com[:2]
+            error[:, 0] -= command.com_reference
+            error[:, 1] = com_velocity[:2]
+            error[:, 1] -= command.com_velocity_reference
+            if self.tube.tube_gauge(error) > self.gauge_limit:
+                if not one_sole:
+                    return True
+                self._until = time + self.period
             return time < self._until - 1e-9
         if self.push_bound is not None and one_sole:
             return self.push_bound.beyond(force[:2]) > self.force_margin
