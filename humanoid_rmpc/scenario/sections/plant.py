@@ -70,8 +70,9 @@ class PlantParams:
         "angular momentum low (1 instead of 100 on (N·m)²), so that the CoM follows the LIPM "
         "and the angular momentum takes what the sole cannot (the hip strategy) — adapted: in "
         "the periods in which footstep adaptation leaves the planned footsteps' QP; tube: also, "
-        "with footstep adaptation on, on one sole, from the tick the tracking error leaves the "
-        "tube Z (its gauge above 1.05: the disturbance has left W); push: also, on one sole, "
+        "with footstep adaptation on, on the ticks the tracking error is outside the tube Z "
+        "(its gauge above 1.05: the disturbance has left W), held for a period on one sole; "
+        "push: also, on one sole, "
         "from the tick the momentum observer's force estimate lies more than 5 N beyond W "
         "(measured worse on faster gaits: README); off: never. Within W nothing changes",
     )
