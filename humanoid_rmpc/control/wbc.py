@@ -382,7 +382,7 @@ class WholeBodyController:
         sqp, solved = self._support, self._solved
         initial = None
         if solved is not None and solved is not sqp:  # a new support: start from the last one
-            initial = sqp.initial_guess(self.nv, solved, solved.x)
+            initial = sqp.initial_guess(solved)
         self._solved = None
         retries, limited = sqp.retries, sqp.full_solves
         try:

@@ -191,9 +191,10 @@ class SupportQp:
         self.iterations += full.iterations
         return x
 
-    def initial_guess(self, nv: int, previous: SupportQp, x: np.ndarray) -> np.ndarray:
-        """A primal point for this support from another support's solution ``x``: its q̈, and
+    def initial_guess(self, previous: SupportQp) -> np.ndarray:
+        """A primal point for this support from another support's last solution: its q̈, and
         the wrenches of the soles both supports share (zero for a new contact)."""
+        x, nv = previous.x, self.nv
         guess = np.zeros(self.n)
         guess[:nv] = x[:nv]
         for blocks in self.contacts:
